@@ -176,6 +176,9 @@ std::vector<BadCase> bad_cases() {
        {"at most the stability limit", "allow_unstable_dt", "found 0.05"}},
       {"FixedTimeStepThatCannotAdvanceTime", {{kScene, patched(R"({"time": {"dt": 1e-300}})")}}, "", "", "/time/dt",
        {"a time step that advances t", "found 1e-300"}},
+      {"AutomaticTimeStepWithNoLimitingEquation",
+       {{kScene, with_scheme(R"({"stages": [{"name": "d", "equations": [{"type": "summation_density"}]}]})")}}, "", "", "/time/dt",
+       {"an equation that limits the time step", "found \"auto\" with no limiting equation"}},
       // ---- geometry --------------------------------------------------------------------------------------
       {"CircleOutsideTheDomain", {{kScene, edited([](json& s) { s["regions"][1]["center"] = {3.0, 0.5}; })}}, "", "", "/regions/1",
        {"a circle overlapping the domain [0, 1] along axis 0", "found one outside it, [2.75, 3.25]"}},
