@@ -176,6 +176,12 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
   const double out_every = outp.num("every") > 0 ? outp.num("every") : sim.tf / 20;
   const bool vtk = outp.flag("vtk");
 
+  // Refused before anything is written rather than at the first step (a simulation built only
+  // to be evaluated, as in the tests, needs no time step).
+  if (sim.dt_auto && !std::isfinite(sim.stable_dt()))
+    throw InputError(src.scene_file, "/time/dt",
+                     "a fixed time.dt, or a scheme with an equation that limits the time step (pressure, viscosity, surface tension, body force)",
+                     fmt::format("\"auto\" with no limiting equation in scheme '{}'", sim.scheme_name));
   const std::string dir = opt.out.empty() ? "runs/" + sim.name : opt.out;
   prepare_out_dir(dir, opt.force, opt.restart);  // only after validation: a refused run writes nothing
   write_file_atomic(dir + "/resolved_scene.json", sim.resolved.dump(2) + "\n");

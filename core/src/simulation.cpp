@@ -699,11 +699,6 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
       spdlog::warn("{}: time.dt = {:g} exceeds the stability limit {:.4g}; running anyway (allow_unstable_dt)", file, S_.dt_fixed, lim);
     }
   } else {
-    // Refused here, before anything is written, rather than at the first step.
-    if (!std::isfinite(S_.stable_dt()))
-      throw InputError(file, "/time/dt",
-                       "a fixed time.dt, or a scheme with an equation that limits the time step (pressure, viscosity, surface tension, body force)",
-                       fmt::format("\"auto\" with no limiting equation in scheme '{}'", S_.scheme_name));
     if (!S_.metrics.empty()) S_.refresh_neighbours();  // the metric probes below may look at neighbours
   }
   // A throw-away copy of each metric samples the initial state (the run's own copies keep their
