@@ -9,6 +9,8 @@
 #include <meniscus/error.hpp>
 #include <meniscus/registry.hpp>
 
+#include "viscous_drop_mode.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -217,7 +219,7 @@ class DropletShape : public Metric<D> {
     for (Index i = 0; i < n && i < nl.particles(); ++i) {
       if (ph[i] != inner_) continue;
       bool iface = false;
-      for (Index k = nl.offsets[i]; k < nl.offsets[i + 1] && !iface; ++k)
+      for (Index k = nl.offsets[i]; k < nl.ends[i] && !iface; ++k)
         iface = nl.j[k] != i && ph[nl.j[k]] == outer_ && nl.r[k] < rc;
       if (!iface) continue;
       const Vec<D> s = c.domain->separation(x[i], ctr);
@@ -274,7 +276,11 @@ class OscillationPeriod : public Metric<D> {
             "cycle between crossings, refined by a parabola through 3 samples) against their times; for two extrema "
             "-ln(A2/A1)/(t2-t1); NaN with fewer than 2. Needs an output cadence (output.every) of at most ~T/40, e.g. "
             "0.005 s for T = 0.32 s, and at least 1.5 periods of samples. Weak viscosity damps at ~2 n^2 nu/R^2 (equal "
-            "fluids) and lengthens the period by 1/sqrt(1 - zeta^2); keep nu small when judging period_rel_err.",
+            "fluids) and lengthens the period by 1/sqrt(1 - zeta^2); keep nu small when judging period_rel_err. "
+            "period_viscous = 2 pi/omega and decay_viscous = gamma of the linear viscous normal mode s = -gamma + i omega "
+            "(2D; NaN in 3D), from the fluids' rho0 and nu with no-slip at the interface: the interfacial boundary layer "
+            "lowers omega by O(sqrt(nu/(omega R^2))), 6% at nu = 0.005 for R = 0.2, far more than the 1/sqrt(1 - zeta^2) "
+            "estimate; period_viscous_rel_err = |period - period_viscous|/period_viscous is the error of the scheme.",
             "H. Lamb, Hydrodynamics (1932) sec. 275 (2D: omega_n^2 = (n^3 - n) sigma/((rho1 + rho2) R^3)); Morris 2000 "
             "(Int. J. Numer. Meth. Fluids 33:333) sec. 5.3; Adami, Hu & Adams 2010 (J. Comput. Phys. 229:5011) sec. 4.3",
             {P("inner", T::Integer, "index of the drop's fluid").min(0).def(1),
@@ -284,7 +290,8 @@ class OscillationPeriod : public Metric<D> {
              P("subtract_mean", T::Boolean, "take the zero crossings of s minus its mean (false: of s)").def(true)}};
   }
   std::vector<std::string> names() const override {
-    return {"period", "period_exact", "period_rel_err", "amplitude_decay", "moment_diff"};
+    return {"period", "period_exact", "period_rel_err", "amplitude_decay", "moment_diff", "period_viscous", "period_viscous_rel_err",
+            "decay_viscous"};
   }
   void sample(const MetricContext<D>& c) override {
     check_phases(*c.phases, inner_, outer_, "oscillation_period");
@@ -295,6 +302,15 @@ class OscillationPeriod : public Metric<D> {
       const double w2 = D == 2 ? 6 * sigma / ((ri + ro) * R * R * R)            // Lamb 2D, n = 2
                                : 24 * sigma / ((3 * ri + 2 * ro) * R * R * R);  // Lamb 3D, n = 2
       period_exact_ = w2 > 0 ? 2 * kPi / std::sqrt(w2) : NAN;
+      const double nui = c.phases->nu[inner_], nuo = c.phases->nu[outer_];
+      if (D == 2 && w2 > 0 && nui == 0 && nuo == 0) {
+        period_viscous_ = period_exact_;
+        decay_viscous_ = 0;
+      } else if (D == 2 && w2 > 0 && nui > 0 && nuo > 0) {  // one inviscid fluid: no no-slip mode (NaN)
+        const auto sv = viscous_drop_mode_2d(2, R, {ri, nui}, {ro, nuo}, sigma);
+        period_viscous_ = 2 * kPi / sv.imag();
+        decay_viscous_ = -sv.real();
+      }
     }
     s_now_ = NAN;
     Vec<D> ctr;
@@ -318,7 +334,8 @@ class OscillationPeriod : public Metric<D> {
   }
   std::vector<double> values() const override {
     auto r = analyse(ts_, ss_, subtract_mean_);
-    return {r.period, period_exact_, std::abs(r.period - period_exact_) / period_exact_, r.decay, s_now_};
+    return {r.period,  period_exact_,   std::abs(r.period - period_exact_) / period_exact_, r.decay, s_now_,
+            period_viscous_, std::abs(r.period - period_viscous_) / period_viscous_, decay_viscous_};
   }
 
   // Zero crossings and extrema of a sampled oscillation (public for reuse in tests through the metric).
@@ -385,7 +402,7 @@ class OscillationPeriod : public Metric<D> {
   int inner_, outer_;
   double R_, t_min_;
   bool subtract_mean_;
-  double period_exact_ = NAN, s_now_ = NAN;
+  double period_exact_ = NAN, s_now_ = NAN, period_viscous_ = NAN, decay_viscous_ = NAN;
   std::vector<double> ts_, ss_;
 };
 MENISCUS_REGISTER_METRIC(OscillationPeriod);
