@@ -138,7 +138,8 @@ void BM_Step(benchmark::State& st) {
   st.counters["us_per_particle_reorder_step"] = 1e6 * reorder_s / np;
   st.counters["reorder_every"] = sim->reorder_every;
   st.counters["bytes_per_particle"] = static_cast<double>(sim->bytes()) / np;
-  st.counters["pairs_per_particle"] = static_cast<double>(sim->nl.pairs()) / np;
+  st.counters["pairs_per_particle"] = static_cast<double>(sim->nl.active_pairs()) / np;
+  st.counters["verlet_pairs_per_particle"] = static_cast<double>(sim->verlet.pairs()) / np;
   // Shares of the (amortised) step wall time: neighbours = list build/refresh + reorder; kernel =
   // W and dW/dr per pair; stage:NAME = the equations of that stage; the rest (integrator updates,
   // position wrapping, zeroing of accumulators) is step - the timed parts.

@@ -115,10 +115,10 @@ void read_checkpoint(const std::string& path, Simulation<D>& sim) {
     // Rebuild the very list the run had: built at x_built, refreshed at x.
     std::vector<Vec<D>> xb(n);
     take(xb.data()->data(), static_cast<std::size_t>(n) * D * sizeof(double));
-    sim.search->build(xb.data(), n, sim.nl);
+    sim.search->build(xb.data(), n, sim.verlet, false);
     sim.x_built = xb;
     sim.list_valid = true;
-    sim.search->refresh(st.vector("x"), n, sim.nl);
+    sim.search->select(st.vector("x"), n, sim.verlet, sim.support_radius, sim.nl);
     for (std::size_t c = 0; c < sim.nl.classes.size(); ++c)
       if (sim.class_used[c]) fill_kernel_class(sim.nl, c, *sim.kernel);
   }

@@ -11,7 +11,7 @@ namespace meniscus {
 
 template <int D>
 std::size_t NeighbourList<D>::bytes() const {
-  std::size_t b = offsets.capacity() * sizeof(Index) + j.capacity() * sizeof(Index) +
+  std::size_t b = offsets.capacity() * sizeof(Index) + ends.capacity() * sizeof(Index) + j.capacity() * sizeof(Index) +
                   rij.capacity() * sizeof(Vec<D>) + r.capacity() * sizeof(double);
   for (auto& c : classes) b += (c.w.capacity() + c.f.capacity()) * sizeof(double);
   return b;
@@ -44,7 +44,7 @@ std::array<int, D> NeighbourSearch<D>::cell_of(const Vec<D>& x) const {
 }
 
 template <int D>
-void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out) {
+void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, bool pair_data) {
   std::array<long, D> stride;
   long ncells = 1;
   for (int k = 0; k < D; ++k) {
@@ -95,8 +95,10 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out) 
     for (Index i = b.begin; i < b.end; ++i) {
       const Index before = static_cast<Index>(b.j.size());
       b.j.push_back(i);
-      b.rij.push_back(Vec<D>::Zero());
-      b.r.push_back(0.0);
+      if (pair_data) {
+        b.rij.push_back(Vec<D>::Zero());
+        b.r.push_back(0.0);
+      }
       // Neighbouring cells with the periodic image shift of each, so the inner loop needs no
       // minimum-image branches. Axes with fewer than 3 periodic cells would visit a cell twice:
       // there the cells are deduplicated and the minimum image is taken per pair instead.
@@ -135,15 +137,19 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out) 
             const Index jj = cell_items_[s];
             if (jj == i) continue;
             b.j.push_back(jj);
-            b.rij.push_back(d);
-            b.r.push_back(std::sqrt(r2));
+            if (pair_data) {
+              b.rij.push_back(d);
+              b.r.push_back(std::sqrt(r2));
+            }
           }
         }
       }
       // Rows ordered by neighbour index (self first): the sums then do not depend on the cell
       // grid, so a larger h_factor elsewhere in the scheme leaves other equations bit-identical.
       const Index cnt = static_cast<Index>(b.j.size()) - before;
-      if (cnt > 2) {
+      if (cnt > 2 && !pair_data) {
+        std::sort(b.j.begin() + before + 1, b.j.end());
+      } else if (cnt > 2) {
         order.resize(cnt - 1);
         for (Index q = 0; q < cnt - 1; ++q) order[q] = before + 1 + q;
         std::sort(order.begin(), order.end(), [&](Index a, Index c) { return b.j[a] < b.j[c]; });
@@ -159,16 +165,100 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out) 
   for (Index i = 0; i < n; ++i) out.offsets[i + 1] += out.offsets[i];
   const std::size_t total = static_cast<std::size_t>(out.offsets[n]);
   out.j.resize(total);
-  out.rij.resize(total);
-  out.r.resize(total);
+  out.rij.resize(pair_data ? total : 0);
+  out.r.resize(pair_data ? total : 0);
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
   for (int t = 0; t < nt; ++t) {
     const Buf& b = bufs[t];
     if (b.begin >= b.end) continue;
     const std::size_t o = out.offsets[b.begin];
     std::copy(b.j.begin(), b.j.end(), out.j.begin() + o);
+    if (!pair_data) continue;
     std::copy(b.rij.begin(), b.rij.end(), out.rij.begin() + o);
     std::copy(b.r.begin(), b.r.end(), out.r.begin() + o);
+  }
+  out.ends.assign(out.offsets.begin() + 1, out.offsets.end());
+  out.spans.assign(1, {0, total});
+}
+
+template <int D>
+void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
+                                NeighbourList<D>& out) const {
+  // Chunks of rows, each written from the start of its rows' room in the Verlet list: active rows are
+  // never longer than their Verlet rows, so a chunk's pairs fit, contiguous, without a prefix sum.
+  constexpr Index kChunk = 256;
+  const Index nchunks = (n + kChunk - 1) / kChunk;
+  const std::size_t room = verlet.j.size();
+  out.offsets.resize(n + 1);
+  out.ends.resize(n);
+  out.j.resize(room);
+  out.rij.resize(room);
+  out.r.resize(room);
+  out.spans.resize(nchunks);
+  out.offsets[n] = static_cast<Index>(room);
+  const double R2 = radius * radius;
+  const Domain<D> dom = domain_;
+  // Rows of particles farther than the list radius from every periodic face have no wrapped
+  // neighbour: a plain difference, no minimum-image branches.
+  const double reach = radius_;
+  Vec<D> inner_lo = dom.lo, inner_hi = dom.hi;
+  bool any_periodic = false;
+  for (int k = 0; k < D; ++k) {
+    if (!dom.periodic[k]) {
+      inner_lo[k] = -kInf;
+      inner_hi[k] = kInf;
+    } else {
+      any_periodic = true;
+      inner_lo[k] += reach;
+      inner_hi[k] -= reach;
+    }
+  }
+  const Index* vj = verlet.j.data();
+  Index* oj = out.j.data();
+  Vec<D>* orij = out.rij.data();
+  double* orr = out.r.data();
+#pragma omp parallel for schedule(static)
+  for (Index c = 0; c < nchunks; ++c) {
+    const Index ib = c * kChunk, ie = std::min(n, ib + kChunk);
+    Index w = verlet.offsets[ib];
+    const Index w0 = w;
+    for (Index i = ib; i < ie; ++i) {
+      const Vec<D> xi = x[i];
+      out.offsets[i] = w;
+      oj[w] = i;
+      orij[w] = Vec<D>::Zero();
+      orr[w] = 0.0;
+      ++w;
+      const Index kb = verlet.offsets[i] + 1, ke = verlet.ends[i];  // the first entry is i itself
+      const bool interior = !any_periodic || ((xi.array() >= inner_lo.array()).all() && (xi.array() <= inner_hi.array()).all());
+      if (interior) {
+        for (Index k = kb; k < ke; ++k) {
+          const Index jj = vj[k];
+          const Vec<D> d = xi - x[jj];
+          const double r2 = d.squaredNorm();
+          if (r2 < R2) {
+            oj[w] = jj;
+            orij[w] = d;
+            orr[w] = std::sqrt(r2);
+            ++w;
+          }
+        }
+      } else {
+        for (Index k = kb; k < ke; ++k) {
+          const Index jj = vj[k];
+          const Vec<D> d = dom.separation(xi, x[jj]);
+          const double r2 = d.squaredNorm();
+          if (r2 < R2) {
+            oj[w] = jj;
+            orij[w] = d;
+            orr[w] = std::sqrt(r2);
+            ++w;
+          }
+        }
+      }
+      out.ends[i] = w;
+    }
+    out.spans[c] = {static_cast<std::size_t>(w0), static_cast<std::size_t>(w)};
   }
 }
 
@@ -178,7 +268,7 @@ void NeighbourSearch<D>::refresh(const Vec<D>* x, Index n, NeighbourList<D>& out
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     const Vec<D> xi = x[i];
-    for (Index k = out.offsets[i] + 1; k < out.offsets[i + 1]; ++k) {  // the first entry is i itself
+    for (Index k = out.offsets[i] + 1; k < out.ends[i]; ++k) {  // the first entry is i itself
       const Vec<D> d = dom.separation(xi, x[out.j[k]]);
       out.rij[k] = d;
       out.r[k] = d.norm();
@@ -214,12 +304,12 @@ void fill_kernel_class(NeighbourList<D>& nl, std::size_t c, const Kernel& kernel
   const std::size_t np = nl.pairs();
   cl.w.resize(np);
   cl.f.resize(np);
-  const std::size_t chunk = 4096;
-  const long nchunks = static_cast<long>((np + chunk - 1) / chunk);
+  // Over the spans only (a selected list has unused room between them); one virtual call per span.
+  const long ns = static_cast<long>(nl.spans.size());
 #pragma omp parallel for schedule(static)
-  for (long q = 0; q < nchunks; ++q) {
-    const std::size_t b = q * chunk, e = std::min(np, b + chunk);
-    kernel.evaluate(nl.r.data() + b, e - b, cl.h, cl.w.data() + b, cl.f.data() + b);
+  for (long q = 0; q < ns; ++q) {
+    const std::size_t b = nl.spans[q].b, e = nl.spans[q].e;
+    if (e > b) kernel.evaluate(nl.r.data() + b, e - b, cl.h, cl.w.data() + b, cl.f.data() + b);
   }
 }
 

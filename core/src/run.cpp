@@ -72,7 +72,7 @@ std::vector<Index> mixed_particles(const Simulation<D>& sim, double share) {
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     int other = 0, all = 0;
-    for (Index k = sim.nl.offsets[i]; k < sim.nl.offsets[i + 1]; ++k) {
+    for (Index k = sim.nl.offsets[i]; k < sim.nl.ends[i]; ++k) {
       const Index j = sim.nl.j[k];
       if (j == i) continue;
       ++all;
@@ -295,7 +295,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       const double lim = health.min_distance_over_dx * sim.dx;
       double rmin = kInf;
       for (Index i = 0; i < sim.nl.particles(); ++i)
-        for (Index k = sim.nl.offsets[i]; k < sim.nl.offsets[i + 1]; ++k)
+        for (Index k = sim.nl.offsets[i]; k < sim.nl.ends[i]; ++k)
           if (sim.nl.j[k] != i) {
             rmin = std::min(rmin, sim.nl.r[k]);
             if (sim.nl.r[k] < lim && sim.nl.j[k] > i) { tr.offenders.push_back(i); tr.offenders.push_back(sim.nl.j[k]); }
@@ -331,7 +331,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
     for (Index i : tr.offenders) mark[i] = 2;
     if (sim.nl.particles() == sim.store.size())
       for (Index i : tr.offenders)
-        for (Index k = sim.nl.offsets[i]; k < sim.nl.offsets[i + 1]; ++k)
+        for (Index k = sim.nl.offsets[i]; k < sim.nl.ends[i]; ++k)
           if (!mark[sim.nl.j[k]]) mark[sim.nl.j[k]] = 1;
     std::vector<Index> subset;
     for (Index i = 0; i < sim.store.size(); ++i)

@@ -760,13 +760,14 @@ void Simulation<D>::refresh_neighbours() {
       rebuild = worst >= limit2;
     }
     if (rebuild) {
-      search->build(x, n, nl);
+      search->build(x, n, verlet, false);
       x_built.assign(x, x + n);
       list_valid = true;
       ++rebuilds;
-    } else {
-      search->refresh(x, n, nl);
     }
+    // Every pass then loops over the pairs inside the support only, not over the skin's (a third of
+    // the Verlet pairs at skin 0.15), whose kernel values are exactly zero.
+    search->select(x, n, verlet, support_radius, nl);
   }
   ScopedTimer tm(timers["kernel"]);
   for (std::size_t c = 0; c < nl.classes.size(); ++c)

@@ -83,7 +83,7 @@ class KineticEnergy : public Metric<D> {
       for (double y : ys_) far = far && std::abs(wrap1(x[i][ax] - (y + shift))) > band;
       if (!far) continue;
       long nb = 0, other = 0;
-      for (Index q = nl.offsets[i]; q < nl.offsets[i + 1]; ++q) {
+      for (Index q = nl.offsets[i]; q < nl.ends[i]; ++q) {
         if (nl.j[q] == i || !(nl.r[q] < rs)) continue;
         ++nb;
         other += ph[nl.j[q]] != ph[i];

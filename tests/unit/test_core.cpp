@@ -164,9 +164,11 @@ TEST(Core, HFactorAddsAKernelClassServedByTheSameList) {
   EXPECT_DOUBLE_EQ(sim->nl.classes[1].h, 1.5 * sim->h);
   EXPECT_DOUBLE_EQ(sim->support_radius, 3.0 * 1.5 * sim->h);
   EXPECT_DOUBLE_EQ(sim->search->radius(), sim->support_radius * (1 + sim->skin));
-  std::size_t inside_narrow = 0;
-  for (std::size_t k = 0; k < sim->nl.pairs(); ++k) inside_narrow += sim->nl.classes[0].w[k] > 0;
-  EXPECT_LT(inside_narrow, sim->nl.pairs());
+  std::size_t inside_narrow = 0, all = 0;
+  for (Index i = 0; i < sim->nl.particles(); ++i)
+    for (Index k = sim->nl.begin(i); k < sim->nl.end(i); ++k, ++all) inside_narrow += sim->nl.classes[0].w[k] > 0;
+  EXPECT_EQ(all, sim->nl.active_pairs());
+  EXPECT_LT(inside_narrow, all);
 }
 
 TEST(Core, SupportRadiusAboveHalfPeriodicBoxIsAnInputError) {

@@ -27,8 +27,8 @@ void compare_with_brute_force(const Domain<D>& dom, double radius, std::vector<V
     brute_pairs += expect.size();
     std::set<Index> got;
     ASSERT_EQ(nl.j[nl.offsets[i]], i) << "self first";
-    for (Index k = nl.offsets[i] + 2; k < nl.offsets[i + 1]; ++k) ASSERT_LT(nl.j[k - 1], nl.j[k]) << "rows sorted by index";
-    for (Index k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) {
+    for (Index k = nl.offsets[i] + 2; k < nl.ends[i]; ++k) ASSERT_LT(nl.j[k - 1], nl.j[k]) << "rows sorted by index";
+    for (Index k = nl.offsets[i]; k < nl.ends[i]; ++k) {
       const Index j = nl.j[k];
       EXPECT_TRUE(got.insert(j).second) << "duplicate neighbour " << j << " of " << i;
       const Vec<D> d = dom.separation(x[i], x[j]);
@@ -160,12 +160,62 @@ TEST(NeighbourSearch, RefreshWithinSkinMatchesBruteForce) {
     std::set<Index> expect, got;
     for (Index j = 0; j < static_cast<Index>(x.size()); ++j)
       if (dom.separation(x[i], x[j]).norm() < radius) expect.insert(j);
-    for (Index k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) {
+    for (Index k = nl.offsets[i]; k < nl.ends[i]; ++k) {
       EXPECT_EQ((nl.rij[k] - dom.separation(x[i], x[nl.j[k]])).norm(), 0.0);
       if (nl.r[k] < radius) got.insert(nl.j[k]);
     }
     EXPECT_EQ(got, expect) << i;
   }
 }
+
+}  // namespace
+
+namespace {
+
+// What every step uses: a Verlet list of j only (built at a radius with skin) from which the pairs
+// inside the true radius are selected at moved positions. The selection must be exactly brute force
+// (same rows, self first then increasing index, rij and r bit for bit the minimum image), in 2D and
+// 3D with periodic axes (rows near a periodic face take the minimum image, interior rows do not).
+template <int D>
+void select_matches_brute_force(std::array<bool, D> periodic, unsigned seed) {
+  Domain<D> dom;
+  dom.periodic = periodic;
+  auto x = random_points<D>(dom, D == 2 ? 900 : 1500, seed);
+  const double radius = D == 2 ? 0.08 : 0.15, skin = 0.2;
+  NeighbourSearch<D> ns(dom, radius * (1 + skin));
+  NeighbourList<D> verlet, nl;
+  ns.build(x.data(), static_cast<Index>(x.size()), verlet, false);
+  EXPECT_TRUE(verlet.rij.empty());
+  std::mt19937 rng(seed + 1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (auto& p : x) {
+    Vec<D> d;
+    for (int k = 0; k < D; ++k) d[k] = u(rng);
+    p += 0.49 * skin * radius * d.normalized() * std::abs(u(rng));
+    dom.wrap(p);
+  }
+  ns.select(x.data(), static_cast<Index>(x.size()), verlet, radius, nl);
+  std::size_t total = 0;
+  for (Index i = 0; i < static_cast<Index>(x.size()); ++i) {
+    std::vector<Index> expect;
+    for (Index j = 0; j < static_cast<Index>(x.size()); ++j)
+      if (j != i && dom.separation(x[i], x[j]).squaredNorm() < radius * radius) expect.push_back(j);
+    ASSERT_EQ(nl.j[nl.begin(i)], i) << "self first";
+    std::vector<Index> got;
+    for (Index k = nl.begin(i) + 1; k < nl.end(i); ++k) {
+      const Vec<D> d = dom.separation(x[i], x[nl.j[k]]);
+      EXPECT_EQ((nl.rij[k] - d).norm(), 0.0);
+      EXPECT_EQ(nl.r[k], d.norm());
+      got.push_back(nl.j[k]);
+    }
+    EXPECT_EQ(got, expect) << "particle " << i;
+    total += got.size() + 1;
+  }
+  EXPECT_EQ(nl.active_pairs(), total);
+}
+
+TEST(NeighbourSearch, SelectFromAVerletListMatchesBruteForce2D) { select_matches_brute_force<2>({true, false}, 21); }
+TEST(NeighbourSearch, SelectFromAVerletListMatchesBruteForce2DFullyPeriodic) { select_matches_brute_force<2>({true, true}, 22); }
+TEST(NeighbourSearch, SelectFromAVerletListMatchesBruteForce3D) { select_matches_brute_force<3>({true, true, false}, 23); }
 
 }  // namespace

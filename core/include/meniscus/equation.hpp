@@ -35,7 +35,7 @@ template <int D>
 class NeighbourRange {
  public:
   NeighbourRange(const NeighbourList<D>& nl, const typename NeighbourList<D>::Class& c, Index i)
-      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(nl.offsets[i + 1]) {}
+      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(nl.ends[i]) {}
   struct iterator {
     const NeighbourRange* r;
     Index k;

@@ -8,14 +8,20 @@
 namespace meniscus {
 
 // Pair data for every i and each neighbour j with |x_i - x_j| < radius (self included, first).
-// rij = x_i - x_j (minimum image). For each smoothing-length class c: w[c][k] = W(r_k, h_c),
-// f[c][k] = (dW/dr)/r so that grad_i W_ij = f * rij.
+// Row i is [offsets[i], ends[i]); rows are contiguous within each span and spans cover every row
+// (a list from select() leaves unused room between spans). rij = x_i - x_j (minimum image). For each
+// smoothing-length class c: w[c][k] = W(r_k, h_c), f[c][k] = (dW/dr)/r so that grad_i W_ij = f * rij.
 template <int D>
 struct NeighbourList {
-  std::vector<Index> offsets;  // size n+1
+  std::vector<Index> offsets;  // size n+1: row starts (offsets[n]: the room of the arrays)
+  std::vector<Index> ends;     // size n: row ends
   std::vector<Index> j;
   std::vector<Vec<D>> rij;
   std::vector<double> r;
+  struct Span {
+    std::size_t b, e;  // pair range [b, e) holding whole consecutive rows
+  };
+  std::vector<Span> spans;
   struct Class {
     double h = 0, support = 0;
     std::vector<double> w, f;
@@ -23,7 +29,14 @@ struct NeighbourList {
   std::vector<Class> classes;
 
   Index particles() const { return offsets.empty() ? 0 : static_cast<Index>(offsets.size() - 1); }
-  std::size_t pairs() const { return j.size(); }
+  Index begin(Index i) const { return offsets[i]; }
+  Index end(Index i) const { return ends[i]; }
+  std::size_t pairs() const { return j.size(); }  // the room, including unused entries between spans
+  std::size_t active_pairs() const {                // the pairs in rows
+    std::size_t s = 0;
+    for (const auto& sp : spans) s += sp.e - sp.b;
+    return s;
+  }
   std::size_t bytes() const;
 };
 
@@ -35,7 +48,13 @@ class NeighbourSearch {
 
   // Fills offsets, j, rij, r of `out` for pairs closer than the radius. Each particle's row is the
   // particle itself, then its neighbours by increasing index (independent of threads and cells).
-  void build(const Vec<D>* x, Index n, NeighbourList<D>& out);
+  // pair_data false: offsets, ends and j only (a Verlet list for select()).
+  void build(const Vec<D>* x, Index n, NeighbourList<D>& out, bool pair_data = true);
+
+  // The pairs of `verlet` (a list built with a larger radius) closer than `radius` at positions x,
+  // with rij and r, in the same row order; each row keeps its particle first. Rows are written in
+  // fixed chunks of particles (one span each), so the result does not depend on the thread count.
+  void select(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out) const;
 
   // Recomputes rij and r of the pairs already in `out` from new positions (a Verlet list between
   // full builds: the caller rebuilds before any pair not in the list can come within the radius).

@@ -47,7 +47,8 @@ class Simulation {
 
   // Neighbours: one build per evaluation, shared by every equation.
   std::unique_ptr<NeighbourSearch<D>> search;
-  NeighbourList<D> nl;
+  NeighbourList<D> nl;      // this evaluation's pairs (closer than the largest support radius)
+  NeighbourList<D> verlet;  // the Verlet list (support radius plus skin; j only) nl is selected from
   std::vector<bool> class_used;
   int reorder_every = 50;
   double skin = 0.15, support_radius = 0;  // Verlet skin (fraction of the largest support radius)
@@ -80,7 +81,7 @@ class Simulation {
   double next_dt();
   StageContext<D> context(const Eq& e);
   MetricContext<D> metric_context() const;
-  std::size_t bytes() const { return store.bytes() + nl.bytes(); }
+  std::size_t bytes() const { return store.bytes() + nl.bytes() + verlet.bytes(); }
 };
 
 // Validates the scene source and builds the simulation for its dimension D (the caller reads
