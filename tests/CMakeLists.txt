@@ -7,6 +7,7 @@ add_executable(meniscus_tests ${MENISCUS_UNIT_TESTS} $<TARGET_OBJECTS:meniscus_p
 target_link_libraries(meniscus_tests PRIVATE meniscus_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(meniscus_tests PRIVATE
   MENISCUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MENISCUS_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
   MENISCUS_BINARY="$<TARGET_FILE:meniscus>")
 # ctest runs tests in parallel (-j): one OpenMP thread each avoids oversubscribing the cores.
 gtest_discover_tests(meniscus_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit ENVIRONMENT "OMP_NUM_THREADS=1")
@@ -28,6 +29,7 @@ target_include_directories(meniscus_matrix_tests PRIVATE ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(meniscus_matrix_tests PRIVATE meniscus_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(meniscus_matrix_tests PRIVATE
   MENISCUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MENISCUS_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
   MENISCUS_BINARY="$<TARGET_FILE:meniscus>")
 add_dependencies(meniscus_matrix_tests meniscus)
 gtest_discover_tests(meniscus_matrix_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS matrix ENVIRONMENT "OMP_NUM_THREADS=1")

@@ -35,7 +35,7 @@ json ballistic_scene() {
 }
 
 json run_json(const json& scene, const std::string& tag, int expect_rc) {
-  const std::string dir = std::string(::testing::TempDir()) + "/health_" + tag;
+  const std::string dir = meniscus::testing::temp_dir() + "/health_" + tag;
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir + "/scene.json") << scene.dump(2);

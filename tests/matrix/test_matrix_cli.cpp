@@ -19,7 +19,7 @@ using meniscus::json;
 namespace {
 
 std::string tmp(const std::string& name) {
-  const std::string d = std::string(::testing::TempDir()) + "/matrix_" + name;
+  const std::string d = meniscus::testing::temp_dir() + "/matrix_" + name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

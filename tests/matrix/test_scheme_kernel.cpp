@@ -22,7 +22,7 @@ const std::vector<std::string> kKernels = {"cubic_spline", "quintic_spline", "we
 json run(const std::string& scene, const std::string& tag, std::vector<std::string> sets) {
   RunOptions o;
   o.scene = meniscus::testing::source_path("scenes/" + scene + ".json");
-  o.out = std::string(::testing::TempDir()) + "/sk_" + tag;
+  o.out = meniscus::testing::temp_dir() + "/sk_" + tag;
   o.force = true;
   o.progress = false;
   o.verdict = false;

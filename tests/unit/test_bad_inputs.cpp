@@ -268,11 +268,11 @@ std::vector<BadCase> bad_cases() {
 class BadInput : public ::testing::TestWithParam<BadCase> {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "bad_inputs" / GetParam().name;
+    dir_ = fs::path(meniscus::testing::temp_dir()) / "bad_inputs" / GetParam().name;
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     dir_ = fs::canonical(dir_);
-    // run_cli logs into TempDir(): the case's folder keeps everything of a case together.
+    // run_cli logs into temp_dir(): the case's folder keeps everything of a case together.
     setenv("TEST_TMPDIR", dir_.c_str(), 1);
     for (auto& [name, text] : GetParam().files) {
       const fs::path p = dir_ / name;
@@ -348,7 +348,7 @@ TEST(BadInputTable, HasAtLeast32CasesWithDistinctNames) {
 // The other side of the stability check: with time.allow_unstable_dt the same fixed dt is a warning
 // and the run proceeds (1.5x the acoustic limit for a few steps stays bounded).
 TEST(BadInputUnstableDt, AllowedAboveTheLimitWarnsAndRuns) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "bad_inputs" / "AllowedUnstableDt";
+  const fs::path dir = fs::path(meniscus::testing::temp_dir()) / "bad_inputs" / "AllowedUnstableDt";
   fs::remove_all(dir);
   fs::create_directories(dir);
   setenv("TEST_TMPDIR", dir.c_str(), 1);

@@ -30,7 +30,7 @@ std::string blobs(const std::string& path) {
 RunOptions options(const std::string& out, const std::vector<std::string>& sets) {
   RunOptions o;
   o.scene = meniscus::testing::source_path("scenes/taylor_green.json");
-  o.out = std::string(::testing::TempDir()) + "/" + out;
+  o.out = meniscus::testing::temp_dir() + "/" + out;
   o.force = true;
   o.progress = false;
   o.verdict = false;
@@ -44,18 +44,18 @@ TEST(Checkpoint, RestartIsBitIdentical) {
   ASSERT_EQ(run_scene(options("ckpt_straight", {"time.max_steps=200"})), 0);
   ASSERT_EQ(run_scene(options("ckpt_first", {"time.max_steps=100"})), 0);
   RunOptions r = options("ckpt_restarted", {"time.max_steps=200"});
-  r.restart = std::string(::testing::TempDir()) + "/ckpt_first/checkpoint.bin";
+  r.restart = meniscus::testing::temp_dir() + "/ckpt_first/checkpoint.bin";
   const std::string copy = r.restart + ".step100";
   fs::copy_file(r.restart, copy, fs::copy_options::overwrite_existing);
   r.restart = copy;
   r.scene.clear();
   ASSERT_EQ(run_scene(r), 0);
-  const std::string a = blobs(std::string(::testing::TempDir()) + "/ckpt_straight/checkpoint.bin");
-  const std::string b = blobs(std::string(::testing::TempDir()) + "/ckpt_restarted/checkpoint.bin");
+  const std::string a = blobs(meniscus::testing::temp_dir() + "/ckpt_straight/checkpoint.bin");
+  const std::string b = blobs(meniscus::testing::temp_dir() + "/ckpt_restarted/checkpoint.bin");
   ASSERT_FALSE(a.empty());
   EXPECT_EQ(a.size(), b.size());
   EXPECT_TRUE(a == b) << "fields differ after restart";
-  json s = json::parse(std::ifstream(std::string(::testing::TempDir()) + "/ckpt_restarted/summary.json"));
+  json s = json::parse(std::ifstream(meniscus::testing::temp_dir() + "/ckpt_restarted/summary.json"));
   EXPECT_EQ(s["steps"], 200);
 }
 

@@ -13,7 +13,7 @@ using meniscus::testing::source_path;
 
 namespace {
 
-std::string tmp(const std::string& name) { return std::string(::testing::TempDir()) + "/cli_" + name; }
+std::string tmp(const std::string& name) { return meniscus::testing::temp_dir() + "/cli_" + name; }
 
 std::string write(const std::string& name, const std::string& text) {
   const std::string p = tmp(name);

@@ -8,12 +8,23 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <cstdlib>
 #include <string>
 
 namespace meniscus::testing {
 
 inline std::string source_path(const std::string& rel) { return std::string(MENISCUS_SOURCE_DIR) + "/" + rel; }
+
+// Scratch space for test output: $TEST_TMPDIR when set, else test_tmp/ in this build tree, so that two
+// builds (two checkouts, or a sanitizer build beside the normal one) running their suites at once
+// never write the same files.
+inline std::string temp_dir() {
+  if (const char* e = std::getenv("TEST_TMPDIR"); e && *e) return std::string(e) + "/";
+  const std::string d = std::string(MENISCUS_TEST_TMP) + "/";
+  std::filesystem::create_directories(d);
+  return d;
+}
 
 // A small periodic 2D box of one fluid with the wcsph scheme; tweak with apply_set-style overrides.
 inline json basic_scene() {
@@ -38,7 +49,7 @@ std::unique_ptr<Simulation<D>> build(json scene, const std::vector<std::string>&
 inline int run_cli(const std::string& args, std::string* out = nullptr) {
   // One log per process and call: ctest -j runs several test processes at once.
   static int calls = 0;
-  const std::string log = std::string(::testing::TempDir()) + "/cli_out_" + std::to_string(::getpid()) + "_" +
+  const std::string log = meniscus::testing::temp_dir() + "/cli_out_" + std::to_string(::getpid()) + "_" +
                           std::to_string(calls++) + ".txt";
   const std::string cmd = std::string(MENISCUS_BINARY) + " " + args + " > " + log + " 2>&1";
   const int rc = std::system(cmd.c_str());

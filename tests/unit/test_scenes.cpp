@@ -15,7 +15,7 @@ namespace {
 json run(const std::string& scene, const std::string& tag, std::vector<std::string> sets) {
   RunOptions o;
   o.scene = meniscus::testing::source_path("scenes/" + scene + ".json");
-  o.out = std::string(::testing::TempDir()) + "/scene_" + tag;
+  o.out = meniscus::testing::temp_dir() + "/scene_" + tag;
   o.force = true;
   o.progress = false;
   o.verdict = false;

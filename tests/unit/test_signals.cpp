@@ -46,7 +46,7 @@ json read(const std::string& path) {
 }  // namespace
 
 TEST(Signals, SigintFinishesTheStepWritesACheckpointAndExits130) {
-  const std::string out = std::string(::testing::TempDir()) + "/signal_int";
+  const std::string out = meniscus::testing::temp_dir() + "/signal_int";
   ASSERT_EQ(interrupt_run(out, SIGINT), 130);
   json s = read(out + "/summary.json");
   EXPECT_EQ(s["status"], "interrupted");
@@ -70,7 +70,7 @@ TEST(Signals, SigintFinishesTheStepWritesACheckpointAndExits130) {
 }
 
 TEST(Signals, SigtermExits143) {
-  const std::string out = std::string(::testing::TempDir()) + "/signal_term";
+  const std::string out = meniscus::testing::temp_dir() + "/signal_term";
   ASSERT_EQ(interrupt_run(out, SIGTERM), 143);
   json s = read(out + "/summary.json");
   EXPECT_EQ(s["status"], "interrupted");

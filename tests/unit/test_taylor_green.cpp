@@ -14,7 +14,7 @@ namespace {
 json run_tg(const std::string& tag, std::vector<std::string> sets) {
   RunOptions o;
   o.scene = meniscus::testing::source_path("scenes/taylor_green.json");
-  o.out = std::string(::testing::TempDir()) + "/tg_validation_" + tag;
+  o.out = meniscus::testing::temp_dir() + "/tg_validation_" + tag;
   o.sets = std::move(sets);
   o.force = true;
   o.progress = false;
