@@ -251,6 +251,8 @@ const std::vector<ParamSpec>& scene_keys() {
       P("constants", T::Any, "named numbers that scheme parameters may reference as \"$name\"").def(json::object()),
       P("gravity", T::Vector, "body acceleration (used by body_force)").unit("m/s^2").def(json::array()),
       P("regions", T::Any, "array of regions painted in order onto the lattice (later ones win)"),
+      P("walls", T::Any, "{\"faces\": [\"x-\", \"y-\", ...], \"layers\", \"fluid\"}: layers of fixed wall particles outside "
+                         "the named domain faces (Adami, Hu & Adams 2012)").def(json::object()),
       P("time", T::Any, "{\"tf\", \"dt\": number or \"auto\", \"cfl\", \"max_steps\", \"allow_unstable_dt\"}"),
       P("output", T::Any, "{\"every\": time between outputs, \"vtk\": bool}").def(json::object()),
       P("metrics", T::Any, "array of metric plugins {\"type\": id, ...parameters}").def(json::array()),

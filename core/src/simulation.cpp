@@ -233,6 +233,58 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
     }
   }
 
+  // Solid walls (Adami, Hu & Adams 2012): layers of fixed particles outside the faces listed in
+  // "walls", and regions with "wall": true. A scene with neither has no "wall" field and runs no
+  // wall code at all.
+  std::array<bool, D> wall_lo{}, wall_hi{};
+  int wall_layers = -1;  // -1: enough layers to fill the largest kernel support (set below)
+  int wall_phase = 0;
+  json walls_resolved = json::object();
+  {
+    static const std::vector<ParamSpec> keys = {
+        P("faces", T::Any, "domain faces that carry walls: \"x-\", \"x+\", \"y-\", \"y+\" (\"z-\", \"z+\" in 3D)").def(json::array()),
+        P("layers", T::Integer, "number of wall particle layers (default: ceil(largest kernel support radius / dx))").min(1).max(100).optional(),
+        P("fluid", T::String, "fluid whose phase, rho0 (inverse EOS) and colour the wall particles take (default: the first fluid)")
+            .optional(),
+    };
+    Params wp = validate_params(keys, top.raw("walls"), file, "/walls");
+    const json& faces = need_array(wp.raw("faces"), file, "/walls/faces", "face names such as \"y-\"", false);
+    const std::string axes = D == 2 ? "xy" : "xyz";
+    const std::string valid = D == 2 ? "\"x-\", \"x+\", \"y-\" or \"y+\"" : "\"x-\", \"x+\", \"y-\", \"y+\", \"z-\" or \"z+\"";
+    for (std::size_t q = 0; q < faces.size(); ++q) {
+      const std::string fptr = "/walls/faces/" + std::to_string(q);
+      const std::string f = faces[q].is_string() ? faces[q].get<std::string>() : "";
+      const auto ax = f.size() == 2 ? axes.find(f[0]) : std::string::npos;
+      if (ax == std::string::npos || (f[1] != '-' && f[1] != '+'))
+        throw InputError(file, fptr, "a face name: " + valid, dump_short(faces[q]));
+      const int k = static_cast<int>(ax);
+      if (S_.domain.periodic[k])
+        throw InputError(file, fptr, "a face on a non-periodic axis (a wall replaces the open or periodic boundary there)",
+                         fmt::format("'{}', but domain.periodic makes axis {} periodic", f, k));
+      bool& on = f[1] == '-' ? wall_lo[k] : wall_hi[k];
+      if (on) throw InputError(file, fptr, "each face at most once", fmt::format("'{}' again", f));
+      on = true;
+    }
+    if (wp.has("layers")) wall_layers = wp.integer("layers");
+    if (wp.has("fluid")) {
+      const std::string nm = wp.str("fluid");
+      auto it = std::find(S_.phases.names.begin(), S_.phases.names.end(), nm);
+      if (it == S_.phases.names.end())
+        throw InputError(file, "/walls/fluid", "the name of a fluid", "'" + nm + "'", nearest_names(nm, S_.phases.names));
+      wall_phase = static_cast<int>(it - S_.phases.names.begin());
+    }
+    bool any = !faces.empty();
+    // Regions are validated later; a wall region only needs to be seen now for the dataflow check.
+    const json& rs = top.raw("regions");
+    if (rs.is_array())
+      for (auto& r : rs) any |= r.is_object() && r.contains("wall") && r["wall"].is_boolean() && r["wall"].get<bool>();
+    S_.walls = any;
+    if (!faces.empty()) {
+      walls_resolved = wp.values();
+      walls_resolved["fluid"] = S_.phases.names[wall_phase];
+    }
+  }
+
   // Kernel.
   {
     auto [id, given] = plugin_ref(top.raw("kernel"), file, "/kernel");
@@ -336,6 +388,11 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
                          std::string("it declared as a ") + to_string(f.kind));
     };
     for (auto& f : scene_fields()) { declare(f, file, ""); available.insert(f.name); }
+    if (S_.walls) {
+      declare(I("wall"), file, "/walls");
+      available.insert("wall");
+      all_fields.push_back(I("wall"));
+    }
     std::map<std::string, std::string> first_writer;  // for the error message
     for (auto& e : S_.equations)
       for (auto* lst : {&e.use.writes, &e.use.accumulates})
@@ -353,7 +410,8 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
         for (auto& f : e.use.reads) {
           if (available.count(f.name)) continue;
           const std::string by = first_writer.count(f.name) ? "it is first written later, by " + first_writer[f.name]
-                                                              : "no equation of the scheme writes it";
+                                 : f.name == "wall" ? "a scene without walls (no \"walls\" faces and no region with \"wall\": true)"
+                                                    : "no equation of the scheme writes it";
           throw InputError(sfile, e.pointer,
                            "field '" + f.name + "' (read by '" + e.id + "' in stage '" + stage +
                                "') to be set by the scene or written by an earlier stage",
@@ -501,7 +559,31 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
   for (int k = 0; k < D; ++k)
     if (S_.domain.periodic[k]) S_.skin = std::min(S_.skin, std::max(0.0, 0.5 * S_.domain.length()[k] / radius - 1));
   S_.support_radius = radius;
-  S_.search = std::make_unique<NeighbourSearch<D>>(S_.domain, radius * (1 + S_.skin));
+  // Wall layers lie outside the domain: the search box grows by them (on non-periodic axes only).
+  std::array<long, D> band_lo{}, band_hi{};
+  S_.search_domain = S_.domain;
+  if (S_.walls) {
+    if (wall_layers < 0) wall_layers = std::max(1, static_cast<int>(std::ceil(radius / S_.dx - 1e-9)));
+    for (int k = 0; k < D; ++k) {
+      band_lo[k] = wall_lo[k] ? wall_layers : 0;
+      band_hi[k] = wall_hi[k] ? wall_layers : 0;
+      S_.search_domain.lo[k] -= band_lo[k] * S_.dx;
+      S_.search_domain.hi[k] += band_hi[k] * S_.dx;
+      const double L = S_.domain.length()[k];
+      if ((wall_lo[k] || wall_hi[k]) && std::abs(std::lround(L / S_.dx) * S_.dx - L) > 1e-6 * S_.dx)
+        spdlog::warn("{}: domain length {} along walled axis {} is not a multiple of dx = {}: the wall surface is at "
+                     "domain.min + round(L/dx) dx, not at domain.max", file, L, k, S_.dx);
+    }
+    if (!walls_resolved.empty()) walls_resolved["layers"] = wall_layers;
+    bool read = false;
+    for (auto& e : S_.equations)
+      for (auto& f : e.use.reads) read |= f.name == "wall";
+    if (!read)
+      spdlog::warn("{}: the scene has walls but no equation of scheme '{}' reads them (e.g. wall_pressure): the wall "
+                   "particles stay fixed but take p and rho from the fluid equations", file, S_.scheme_name);
+  }
+  resolved["walls"] = walls_resolved;
+  S_.search = std::make_unique<NeighbourSearch<D>>(S_.search_domain, radius * (1 + S_.skin));
   for (double hf : h_factors)
     S_.nl.classes.push_back({S_.h * hf, S_.kernel->support_factor() * S_.h * hf, {}, {}});
   S_.class_used.assign(h_factors.size(), false);
@@ -518,6 +600,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
         P("point", T::Vector, "a point on the half-space boundary").optional(),
         P("normal", T::Vector, "outward normal of the half space (inside: (x - point).normal <= 0)").optional(),
         P("velocity", T::Any, "initial velocity: array of numbers, or an initializer {\"type\": id, ...}").optional(),
+        P("wall", T::Boolean, "the region's particles are fixed wall particles (of its fluid) instead of fluid").def(false),
         P("jitter", T::Number, "random displacement of each lattice point, per axis uniform in +-jitter dx / 2 (a fixed, "
                                "thread-independent sequence); breaks the perfect lattice's symmetry").min(0).max(0.5).def(0.0),
     };
@@ -527,6 +610,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
       int phase;
       Vec<D> a, b;
       double radius = 0, jitter = 0;
+      bool wall = false;
       Vec<D> vel = Vec<D>::Zero();
       std::unique_ptr<Initializer<D>> init;
     };
@@ -539,6 +623,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
       Region r;
       r.shape = rp.str("shape");
       r.jitter = rp.num("jitter");
+      r.wall = rp.flag("wall");
       const std::string fl = rp.str("fluid");
       auto it = std::find(S_.phases.names.begin(), S_.phases.names.end(), fl);
       if (it == S_.phases.names.end())
@@ -587,6 +672,8 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
         given["velocity"] = vr;
       } else if (!vel.is_null())
         throw InputError(file, rptr + "/velocity", "an array of numbers or an initializer object", dump_short(vel));
+      if (r.wall && !vel.is_null())
+        throw InputError(file, rptr + "/velocity", "no velocity on a wall region (wall particles are fixed)", dump_short(vel));
       json rr = json::object();
       for (auto i2 = given.begin(); i2 != given.end(); ++i2)
         if (!i2->is_null()) rr[i2.key()] = *i2;
@@ -599,7 +686,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
     long total = 1;
     for (int k = 0; k < D; ++k) {
       const double L = S_.domain.length()[k];
-      counts[k] = std::max(1L, std::lround(L / S_.dx));
+      counts[k] = std::max(1L, std::lround(L / S_.dx)) + band_lo[k] + band_hi[k];
       if (S_.domain.periodic[k] && std::abs(counts[k] * S_.dx - L) > 1e-6 * S_.dx)
         spdlog::warn("{}: domain length {} along periodic axis {} is not a multiple of dx = {}: the lattice spacing across the boundary differs",
                      file, L, k, S_.dx);
@@ -607,13 +694,23 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
       if (total > 200000000L) throw InputError(file, "/dx", "a spacing giving at most 2e8 lattice points", fmt::format("{}", S_.dx));
     }
     std::vector<Vec<D>> xs, vs;
-    std::vector<int> ph;
+    std::vector<int> ph, wl;
     for (long lin = 0; lin < total; ++lin) {
       long rem = lin;
       Vec<D> x;
+      bool in_band = false;  // in the wall layers outside a walled face
       for (int k = 0; k < D; ++k) {
-        x[k] = S_.domain.lo[k] + (static_cast<double>(rem % counts[k]) + 0.5) * S_.dx;
+        const long idx = rem % counts[k] - band_lo[k];
+        x[k] = S_.domain.lo[k] + (static_cast<double>(idx) + 0.5) * S_.dx;
+        in_band |= idx < 0 || idx >= counts[k] - band_lo[k] - band_hi[k];
         rem /= counts[k];
+      }
+      if (in_band) {
+        xs.push_back(x);
+        vs.push_back(Vec<D>::Zero());
+        ph.push_back(wall_phase);
+        wl.push_back(1);
+        continue;
       }
       const Region* owner = nullptr;
       for (auto& r : regs) {
@@ -640,8 +737,9 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
       Vec<D> v = owner->vel;
       if (owner->init) owner->init->apply(x, v);
       xs.push_back(x);
-      vs.push_back(v);
+      vs.push_back(owner->wall ? Vec<D>::Zero() : v);
       ph.push_back(owner->phase);
+      wl.push_back(owner->wall ? 1 : 0);
     }
     if (xs.empty()) throw InputError(file, "/regions", "regions that contain lattice points inside the domain", "a scene with zero particles");
     S_.store.resize(static_cast<Index>(xs.size()));
@@ -667,6 +765,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
       m[i] = rho[i] * vol;
       id[i] = static_cast<int>(i);
     }
+    if (S_.walls) std::copy(wl.begin(), wl.end(), S_.store.integer("wall"));
   }
 
   // Equations see their smoothing length and the phase table before step 0.
@@ -785,6 +884,21 @@ void Simulation<D>::evaluate() {
   for (auto& e : equations) {
     ScopedTimer tm(timers[e.label]);
     e.eq->run(context(e));
+  }
+  if (walls) {
+    // Wall particles are fixed (Adami, Hu & Adams 2012, sec. 2.3): every rate an integrator applies
+    // (acc, drho, dx_dt, du; v for x) is zeroed on them, so x, v and the integrated rho stay put
+    // whatever the integrator. The wall equations set p, rho and the ghost velocity each evaluation.
+    const int* w = store.integer("wall");
+    for (auto& p : integrated) {
+      if (p.kind == FieldKind::Vector) {
+        Vec<D>* r = store.vector(p.rate);
+        for_each_particle(n, [&](Index i) { if (w[i]) r[i].setZero(); });
+      } else {
+        double* r = store.scalar(p.rate);
+        for_each_particle(n, [&](Index i) { if (w[i]) r[i] = 0; });
+      }
+    }
   }
 }
 

@@ -44,6 +44,11 @@ class Simulation {
   std::vector<FieldRef> accumulated;
   std::vector<MetricEntry> metrics;
   std::map<std::string, double> globals;
+  // Solid walls (scene "walls" faces or regions with "wall": true): the int field "wall" (1 on wall
+  // particles) exists only then, and only then does evaluate() zero the wall particles' rates so
+  // that no integrator moves them. `search_domain` is the domain grown by the wall layers.
+  bool walls = false;
+  Domain<D> search_domain;
 
   // Neighbours: one build per evaluation, shared by every equation.
   std::unique_ptr<NeighbourSearch<D>> search;
