@@ -3,13 +3,15 @@
 
 #include <meniscus/registry.hpp>
 
+#include <string>
+
 namespace meniscus::basic {
 namespace {
 
 template <int D>
 class MorrisViscosity : public Equation<D> {
  public:
-  explicit MorrisViscosity(const Params& p) : eps_(p.num("epsilon")) {}
+  explicit MorrisViscosity(const Params& p) : eps_(p.num("epsilon")), vel_(p.str("velocity")) {}
 
   static PluginInfo info() {
     PluginInfo i;
@@ -24,13 +26,16 @@ class MorrisViscosity : public Equation<D> {
         P("epsilon", ParamType::Number, "regulariser of close pairs, as a fraction of h^2 (Morris et al.: 0.01)")
             .def(0.01)
             .min(0, true),
+        P("velocity", ParamType::String, "the velocity field the term reads (v_ghost: v with the no-slip ghost velocity of "
+                                         "wall particles, written by wall_pressure)")
+            .def("v"),
     };
     return i;
   }
 
   FieldUse fields() const override {
     FieldUse u;
-    u.reads = {S("m"), S("rho"), V("v"), I("phase")};
+    u.reads = {S("m"), S("rho"), V(vel_), I("phase")};
     u.accumulates = {V("acc")};
     return u;
   }
@@ -41,7 +46,7 @@ class MorrisViscosity : public Equation<D> {
     const double h = smoothing_length(h_, ctx.h);
     const double* m = ctx.scalar("m");
     const double* rho = ctx.scalar("rho");
-    const Vec<D>* v = ctx.vector("v");
+    const Vec<D>* v = ctx.vector(vel_);
     const int* phase = ctx.integer("phase");
     const double* nu = ctx.phases->nu.data();
     Vec<D>* acc = ctx.vector("acc");
@@ -70,6 +75,7 @@ class MorrisViscosity : public Equation<D> {
 
  private:
   double eps_;
+  std::string vel_;
   double h_ = 0;
 };
 
