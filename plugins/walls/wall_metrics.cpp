@@ -26,8 +26,8 @@ class HydrostaticPressure : public Metric<D> {
             "surface - domain.min[axis]), over fluid particles (wall = 0 where walls exist) deeper than `exclude_top` below "
             "the surface (default 3 h: the kernel-truncated surface layers). Values: p_rel_err = max_a e_a, p_rel_err_rms = "
             "sqrt(mean_a e_a^2), samples = the number of particles measured.",
-            "Hydrostatic tank test of S. Adami, X. Y. Hu, N. A. Adams, J. Comput. Phys. 231 (2012) 7057-7075 (generalized "
-            "wall boundary condition): exact p = rho0 g (H - y)",
+            "Exact hydrostatic profile p = rho0 g (H - y) of a fluid at rest; a check of the wall condition of S. Adami, "
+            "X. Y. Hu, N. A. Adams, J. Comput. Phys. 231 (2012) 7057-7075",
             {P("surface", T::Number, "free-surface height (coordinate along axis)").unit("m"),
              P("g", T::Number, "gravity magnitude (acting along -axis)").unit("m/s^2").min(0, true),
              P("p_b", T::Number, "background pressure of the EOS, subtracted").unit("Pa").def(0.0),
@@ -85,8 +85,8 @@ class WallPenetration : public Metric<D> {
             "(x_k < domain.min[k] or x_k > domain.max[k]) has penetrated. Values: wall_penetration = count at this "
             "sample, wall_penetration_max = the largest count over the samples so far. Walls painted by regions "
             "inside the domain are not checked.",
-            "Boundary test of S. Adami, X. Y. Hu, N. A. Adams, J. Comput. Phys. 231 (2012) 7057-7075: no particle "
-            "may cross a wall",
+            "Impermeability of the wall condition of S. Adami, X. Y. Hu, N. A. Adams, J. Comput. Phys. 231 (2012) "
+            "7057-7075 (no fluid particle may cross a wall)",
             {}};
   }
   FieldUse fields() const override {
