@@ -114,7 +114,7 @@ TEST(Walls, WallPressureExtrapolatesAHydrostaticProfile) {
 TEST(Walls, HydrostaticTankReducedSettlesToTheHydrostaticPressure) {
   RunOptions o;
   o.scene = meniscus::testing::source_path("scenes/hydrostatic_tank.json");
-  o.out = std::string(::testing::TempDir()) + "/walls_tank";
+  o.out = meniscus::testing::temp_dir() + "/walls_tank";
   o.force = true;
   o.progress = false;
   o.verdict = false;
@@ -158,7 +158,7 @@ TEST(Walls, BadWallInputIsRefusedWithPointer) {
 // Through the binary: walls on a periodic axis exit with code 2 and a message with file and pointer.
 TEST(Walls, WallsOnAPeriodicAxisExitWithCode2) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(::testing::TempDir()) / "walls_bad";
+  const fs::path dir = fs::path(meniscus::testing::temp_dir()) / "walls_bad";
   fs::create_directories(dir);
   json s = tank_scene();
   s["domain"]["periodic"] = {true, false};
