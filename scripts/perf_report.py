@@ -456,8 +456,11 @@ def main():
         py = json.load(open(PYSPH_JSON))
         rows = [r for r in py.get("rows", []) if r["code"] == "Meniscus" and r.get("ratio")]
         if rows:
-            worst = min(r["ratio"] for r in rows)
-            targets.append((f">= {T_PYSPH:g}x PySPH's particle-steps per second (one thread, 6400 particles)",
+            # Judged on the configurations PySPH's example runs (h = 1.3 dx); the scene's own h = 1.5 dx has
+            # (1.5/1.3)^2 = 1.33x the pairs and is shown for information.
+            same = [r for r in rows if "1.3" in r["scene"]] or rows
+            worst = min(r["ratio"] for r in same)
+            targets.append((f">= {T_PYSPH:g}x PySPH's particle-steps per second (one thread, 6400 particles; judged at PySPH's h = 1.3 dx)",
                             ", ".join(f"{r['ratio']:.1f}x ({r['scene'].split(' (')[0].split('/')[-1]}"
                                       f"{', h = 1.3 dx' if '1.3' in r['scene'] else ''})" for r in rows),
                             verdict(worst >= T_PYSPH), f"bench/compare_pysph.sh, {py['date']}, load {py['load_start']} -> {py['load_end']}"))
