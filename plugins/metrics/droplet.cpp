@@ -261,11 +261,19 @@ class OscillationPeriod : public Metric<D> {
  public:
   explicit OscillationPeriod(const Params& p)
       : inner_(p.integer("inner")), outer_(p.integer("outer")), R_(p.has("R") ? p.num("R") : -1), t_min_(p.num("t_min")),
-        subtract_mean_(p.flag("subtract_mean")) {}
+        subtract_mean_(p.flag("subtract_mean")) {
+    const auto ax = p.vec("axes");
+    if (ax.size() != 2 || ax[0] == ax[1] || ax[0] < 0 || ax[1] < 0 || ax[0] >= D || ax[1] >= D || ax[0] != std::floor(ax[0]) ||
+        ax[1] != std::floor(ax[1]))
+      throw InputError("", "/metrics", "oscillation_period axes: two different whole axis indices below " + std::to_string(D),
+                       std::to_string(ax.size()) + " values or an invalid index");
+    a_ = static_cast<int>(ax[0]);
+    b_ = static_cast<int>(ax[1]);
+  }
   static PluginInfo info() {
     return {PluginKind::Metric, "oscillation_period",
             "Mode-2 oscillation of a drop of fluid `inner` in fluid `outer`. At every sample it records "
-            "s(t) = (Ixx - Iyy)/M, the difference of the inner phase's second moments about its (periodic-aware) centre "
+            "s(t) = (Ixx - Iyy)/M (axes: other pair), the difference of the inner phase's second moments about its (periodic-aware) centre "
             "of mass, M its mass (value moment_diff). period = 2 x the mean interval between the zero crossings (linear "
             "interpolation) of s minus its mean over the samples (subtract_mean false: s itself, whose equilibrium value is "
             "0 for a circle), samples with t < t_min ignored; NaN with fewer than 2 crossings. period_exact = 2 pi/omega "
@@ -287,7 +295,9 @@ class OscillationPeriod : public Metric<D> {
              P("outer", T::Integer, "index of the surrounding fluid").min(0).def(0),
              P("R", T::Number, "drop radius for period_exact (default: equivalent radius of N_inner dx^D)").unit("m").min(0, true).optional(),
              P("t_min", T::Number, "ignore samples before this time").unit("s").min(0).def(0.0),
-             P("subtract_mean", T::Boolean, "take the zero crossings of s minus its mean (false: of s)").def(true)}};
+             P("subtract_mean", T::Boolean, "take the zero crossings of s minus its mean (false: of s)").def(true),
+             P("axes", T::Vector, "the two axes a, b of s = (I_aa - I_bb)/M (default x, y; [2, 0] for the 3D P2 mode about z of "
+                                  "drop_mode)").def(json::array({0, 1}))}};
   }
   std::vector<std::string> names() const override {
     return {"period", "period_exact", "period_rel_err", "amplitude_decay", "moment_diff", "period_viscous", "period_viscous_rel_err",
@@ -322,8 +332,8 @@ class OscillationPeriod : public Metric<D> {
     for (Index i = 0; i < c.store->size(); ++i) {
       if (ph[i] != inner_) continue;
       const Vec<D> s = c.domain->separation(x[i], ctr);
-      ixx += m[i] * s[0] * s[0];
-      iyy += m[i] * s[1] * s[1];
+      ixx += m[i] * s[a_] * s[a_];
+      iyy += m[i] * s[b_] * s[b_];
       M += m[i];
     }
     s_now_ = (ixx - iyy) / M;  // (Ixx - Iyy)/M
@@ -402,6 +412,7 @@ class OscillationPeriod : public Metric<D> {
   int inner_, outer_;
   double R_, t_min_;
   bool subtract_mean_;
+  int a_ = 0, b_ = 1;  // s = (I_aa - I_bb)/M
   double period_exact_ = NAN, s_now_ = NAN, period_viscous_ = NAN, decay_viscous_ = NAN;
   std::vector<double> ts_, ss_;
 };
