@@ -292,6 +292,57 @@ TEST(Metrics, KineticEnergyMixingFraction) {
   EXPECT_DOUBLE_EQ(row(m)["mixing_fraction"], static_cast<double>(k) / sim->store.size());
 }
 
+// drop_mode is Lamb's potential flow of the mode: divergence-free and irrotational on each side
+// (central differences, to 1e-6 of U/R), radial velocity U cos(n theta) (2D) or U P2(cos theta)
+// (3D) at the surface from both sides, so the normal velocity is continuous there.
+template <int D>
+void check_drop_mode(int n) {
+  auto& reg = Registry::instance();
+  const auto& e = reg.get(PluginKind::Initializer, "drop_mode", "", "");
+  const double U = 0.7, R = 0.2;
+  json given = {{"n", n}, {"U", U}, {"R", R}, {"center", D == 2 ? json{0.5, 0.5} : json{0.5, 0.5, 0.5}}};
+  auto init = factories<D>(e).initializer(validate_params(e.info.params, given, "", ""));
+  Vec<D> c = Vec<D>::Constant(0.5);
+  auto vel = [&](const Vec<D>& x) { Vec<D> v; init->apply(x, v); return v; };
+  const double hd = 1e-5;
+  for (double r : {0.05, 0.15, 0.25, 0.4})
+    for (double th : {0.3, 1.1, 2.0}) {
+      Vec<D> d = Vec<D>::Zero();
+      d[0] = r * std::sin(th) * (D == 3 ? std::cos(0.7) : 1.0);
+      d[1] = r * (D == 3 ? std::sin(th) * std::sin(0.7) : std::cos(th));
+      if constexpr (D == 3) d[2] = r * std::cos(th);
+      double div = 0;
+      Eigen::Matrix<double, D, D> J;
+      for (int k = 0; k < D; ++k) {
+        Vec<D> dk = Vec<D>::Zero();
+        dk[k] = hd;
+        J.col(k) = (vel(c + d + dk) - vel(c + d - dk)) / (2 * hd);
+        div += J(k, k);
+      }
+      EXPECT_NEAR(div, 0.0, 1e-6 * U / R) << "r " << r << " theta " << th;
+      EXPECT_NEAR((J - J.transpose()).norm(), 0.0, 1e-6 * U / R) << "curl, r " << r << " theta " << th;
+    }
+  for (double th : {0.0, 0.4, 1.3, 2.9}) {
+    Vec<D> nrm = Vec<D>::Zero();
+    double expect;
+    if constexpr (D == 2) {
+      nrm << std::cos(th), std::sin(th);
+      expect = U * std::cos(n * th);
+    } else {
+      nrm << std::sin(th), 0.0, std::cos(th);
+      const double mu = std::cos(th);
+      expect = U * 0.5 * (3 * mu * mu - 1);
+    }
+    EXPECT_NEAR(vel(c + (R - 1e-9) * nrm).dot(nrm), expect, 1e-6 * U);
+    EXPECT_NEAR(vel(c + (R + 1e-9) * nrm).dot(nrm), expect, 1e-6 * U);
+  }
+}
+TEST(Metrics, DropModeInitializerIsLambsPotentialFlow2D) {
+  check_drop_mode<2>(2);
+  check_drop_mode<2>(3);
+}
+TEST(Metrics, DropModeInitializerIsLambsPotentialFlow3D) { check_drop_mode<3>(2); }
+
 TEST(Metrics, OscillatingDropInitializerReproducesTheFormula) {
   auto& reg = Registry::instance();
   const auto& e = reg.get(PluginKind::Initializer, "oscillating_drop", "", "");

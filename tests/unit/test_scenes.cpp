@@ -60,4 +60,32 @@ TEST(Scenes, DensityRatioDropletRunsStably) {
   EXPECT_LT(metric(s, "max_speed"), 1.0);
 }
 
+// The oscillating droplet started in its linear mode (drop_mode, U = 0.5) at dx = 0.02 (R/dx = 10,
+// 2500 particles, ~5 s): the period within 10% of the viscous normal mode 0.344 (measured +6.9%; it
+// falls to +3.8% at R/dx = 20 and +2.0% at R/dx = 24), and above Lamb's inviscid 0.3245, which the
+// no-slip boundary layer must lengthen; a surface tension off by 20% moves the period by 10%.
+TEST(Scenes, OscillatingDropletLinearModePeriodIsTheViscousNormalModes) {
+  json s = run("oscillating_droplet_linear", "osc_linear", {"dx=0.02"});
+  EXPECT_NEAR(metric(s, "period_viscous"), 0.3440, 5e-4);
+  EXPECT_LT(metric(s, "period_viscous_rel_err"), 0.10);
+  EXPECT_GT(metric(s, "period"), metric(s, "period_exact"));
+}
+
+// The Morris-field drop (V0 = 10) at dx = 0.02 (~5 s): a large-amplitude oscillation, its period
+// within 25% of Lamb's (measured +17%: amplitude ~24% of R and a rotational start, see the scene's
+// description); a wrong curvature or missing surface tension gives no oscillation or a factor.
+TEST(Scenes, OscillatingDropletMorrisFieldOscillates) {
+  json s = run("oscillating_droplet", "osc_morris", {"dx=0.02"});
+  EXPECT_LT(metric(s, "period_rel_err"), 0.25);
+}
+
+// 3D static droplet at dx = 0.05 (R/dx = 5, 4096 particles, tf = 0.3, ~6 s): dp within 30% of the 3D
+// Laplace jump 2 sigma/R (measured +20% at this coarse resolution); a curvature with the 2D value 1/R
+// would give -50%.
+TEST(Scenes, StaticDroplet3DLaplaceJumpIsTwoSigmaOverR) {
+  json s = run("static_droplet_3d", "static3d", {"dx=0.05", "time.tf=0.3", "metrics.0.t_average=0.15"});
+  EXPECT_NEAR(metric(s, "dp_exact"), 2.0 / 0.25, 0.5);  // 2 sigma/R_eq, R_eq from the lattice volume
+  EXPECT_LT(metric(s, "dp_rel_err"), 0.30);
+}
+
 }  // namespace
