@@ -593,12 +593,15 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
   // Particles: a lattice painted by the regions in order.
   {
     static const std::vector<ParamSpec> keys = {
-        P("shape", T::String, "box | circle | sphere | half_space | all").choices({"box", "circle", "sphere", "half_space", "all"}),
+        P("shape", T::String, "box | circle | sphere | half_space | wave | all").choices({"box", "circle", "sphere", "half_space", "wave", "all"}),
         P("fluid", T::String, "name of the fluid filling the region"),
         P("min", T::Vector, "box lower corner").optional(), P("max", T::Vector, "box upper corner").optional(),
         P("center", T::Vector, "circle/sphere centre").optional(), P("radius", T::Number, "circle/sphere radius").min(0, true).optional(),
         P("point", T::Vector, "a point on the half-space boundary").optional(),
         P("normal", T::Vector, "outward normal of the half space (inside: (x - point).normal <= 0)").optional(),
+        P("amplitude", T::Number, "wave: amplitude A of the cosine displacement of the boundary along the normal").optional(),
+        P("wavelength", T::Number, "wave: wavelength of the boundary's cosine").min(0, true).optional(),
+        P("direction", T::Vector, "wave: direction along which the boundary varies (orthogonal to the normal)").optional(),
         P("velocity", T::Any, "initial velocity: array of numbers, or an initializer {\"type\": id, ...}").optional(),
         P("wall", T::Boolean, "the region's particles are fixed wall particles (of its fluid) instead of fluid").def(false),
         P("jitter", T::Number, "random displacement of each lattice point, per axis uniform in +-jitter dx / 2 (a fixed, "
@@ -608,8 +611,8 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
     struct Region {
       std::string shape;
       int phase;
-      Vec<D> a, b;
-      double radius = 0, jitter = 0;
+      Vec<D> a, b, d = Vec<D>::Zero();
+      double radius = 0, jitter = 0, amp = 0, kwave = 0;
       bool wall = false;
       Vec<D> vel = Vec<D>::Zero();
       std::unique_ptr<Initializer<D>> init;
@@ -658,6 +661,21 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
         r.b = need_vec<D>(need("normal"), file, rptr + "/normal");
         if (!(r.b.norm() > 0)) throw InputError(file, rptr + "/normal", "a non-zero vector", "zero");
         r.b.normalize();
+      } else if (r.shape == "wave") {
+        // A half space whose boundary plane is displaced along its normal by A cos(2 pi s / lambda),
+        // s the distance from `point` along `direction`: inside (x - p).n <= A cos(k (x - p).d).
+        r.a = need_vec<D>(need("point"), file, rptr + "/point");
+        r.b = need_vec<D>(need("normal"), file, rptr + "/normal");
+        if (!(r.b.norm() > 0)) throw InputError(file, rptr + "/normal", "a non-zero vector", "zero");
+        r.b.normalize();
+        r.d = need_vec<D>(need("direction"), file, rptr + "/direction");
+        if (!(r.d.norm() > 0)) throw InputError(file, rptr + "/direction", "a non-zero vector", "zero");
+        r.d.normalize();
+        if (std::abs(r.d.dot(r.b)) > 1e-9)
+          throw InputError(file, rptr + "/direction", "a direction orthogonal to the normal",
+                           fmt::format("one at cos = {:g} to it", r.d.dot(r.b)));
+        r.amp = need("amplitude").template get<double>();
+        r.kwave = 2 * kPi / need("wavelength").template get<double>();
       }
       const json& vel = rp.raw("velocity");
       if (vel.is_array()) r.vel = need_vec<D>(vel, file, rptr + "/velocity");
@@ -719,6 +737,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
         else if (r.shape == "box") in = (x.array() >= r.a.array()).all() && (x.array() < r.b.array()).all();
         else if (r.shape == "circle" || r.shape == "sphere") in = S_.domain.separation(x, r.a).norm() < r.radius;
         else if (r.shape == "half_space") in = (x - r.a).dot(r.b) <= 0;
+        else if (r.shape == "wave") in = (x - r.a).dot(r.b) <= r.amp * std::cos(r.kwave * (x - r.a).dot(r.d));
         if (in) owner = &r;
       }
       if (!owner) continue;
