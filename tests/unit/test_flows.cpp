@@ -141,4 +141,40 @@ TEST(WaveRegion, BadWaveInputIsRefusedWithPointer) {
   }
 }
 
+// Capillary wave at dx = 0.04 (25 particles per wavelength, 625 fluid particles, a0 = 0.04 so that the
+// lattice staircase has a mode at all) for about one period (tf = 0.6, omega0 t = 6.7): the SPH a(t)/a0
+// follows Prosperetti's within 0.3 RMS (measured 0.222; 0.094 at dx = 0.025; the full scene at dx = 0.02
+// over omega0 t = 25 measures 0.081). The coarse wave is too slow and too damped; the bound, ~1.35x the
+// measured value, leaves room for round-off and flags a frozen wave (RMS ~0.5) or a broken metric.
+TEST(Flows, CapillaryWaveReducedFollowsProsperetti) {
+  json s = run("capillary_wave", "capwave", {"dx=0.04", "time.tf=0.6", "regions.1.amplitude=0.04"});
+  EXPECT_EQ(s["status"], "completed");
+  EXPECT_LT(metric(s, "amplitude_rms_err"), 0.3);
+  EXPECT_NEAR(metric(s, "a0"), 0.04, 0.02);  // the lattice staircase's mode, close to the region's amplitude
+}
+
+// Rayleigh-Taylor at dx = 0.04 (a0 = 0.04 = dx, fit up to a = 0.1 lambda) to tf = 1.2: the fitted rate
+// within 25% of the inviscid growth_rate_exact = 1.588 (measured 17%: n = 1.314; 9% at dx = 0.025 with
+// a0 = 0.02). Viscosity (nu k^2 = 0.04) accounts for ~3% (growth_rate_vpf = 1.549), the rest is resolution
+// (the coarse scheme grows too slowly). A stable or exploding interface is off by far more than 25%.
+TEST(Flows, RayleighTaylorReducedGrowsAtTheLinearRate) {
+  json s = run("rayleigh_taylor", "rt", {"dx=0.04", "time.tf=1.2", "output.every=0.04", "regions.1.amplitude=-0.04", "metrics.0.a_fit_max=0.1"});
+  EXPECT_EQ(s["status"], "completed");
+  EXPECT_NEAR(metric(s, "growth_rate_exact"), 1.5879, 1e-3);  // sqrt(0.5 g k - sigma k^3/4), g = 1, sigma = 0.01
+  EXPECT_LT(metric(s, "growth_rate_rel_err"), 0.25);
+  EXPECT_GT(metric(s, "a_over_a0"), 1.8);  // measured 2.28
+}
+
+// The same with sigma = 0.1, above the critical sigma_c = A g 4/k^2 = 0.0507 (lambda = 1 below the critical
+// wavelength 2 pi sqrt(sigma/(g (rho_h - rho_l))) = 1.40): n^2 = -3.06, the interface oscillates at
+// omega = 1.75 and must not grow: a_max_over_a0 (measured 1.0, the initial value; a/a0 = 0.24 at t = 1.2)
+// below 1.2, where the unstable case reaches 2.3.
+TEST(Flows, RayleighTaylorBelowTheCriticalWavelengthStaysStable) {
+  json s = run("rayleigh_taylor", "rt_stable", {"dx=0.04", "time.tf=1.2", "output.every=0.04", "regions.1.amplitude=-0.04", "surface_tension.0.sigma=0.1"});
+  EXPECT_EQ(s["status"], "completed");
+  EXPECT_LT(metric(s, "n2_exact"), 0.0);
+  EXPECT_EQ(metric(s, "growth_rate_exact"), 0.0);
+  EXPECT_LT(metric(s, "a_max_over_a0"), 1.2);
+}
+
 }  // namespace
