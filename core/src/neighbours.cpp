@@ -230,32 +230,23 @@ void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>
       orr[w] = 0.0;
       ++w;
       const Index kb = verlet.offsets[i] + 1, ke = verlet.ends[i];  // the first entry is i itself
+      // The pairs inside the radius, in Verlet order; `sep` is the plain difference or the minimum image.
+      auto keep_inside = [&](auto sep) {
+        for (Index k = kb; k < ke; ++k) {
+          const Index jj = vj[k];
+          const Vec<D> d = sep(xi, x[jj]);
+          const double r2 = d.squaredNorm();
+          if (r2 < R2) {
+            oj[w] = jj;
+            orij[w] = d;
+            orr[w] = std::sqrt(r2);
+            ++w;
+          }
+        }
+      };
       const bool interior = !any_periodic || ((xi.array() >= inner_lo.array()).all() && (xi.array() <= inner_hi.array()).all());
-      if (interior) {
-        for (Index k = kb; k < ke; ++k) {
-          const Index jj = vj[k];
-          const Vec<D> d = xi - x[jj];
-          const double r2 = d.squaredNorm();
-          if (r2 < R2) {
-            oj[w] = jj;
-            orij[w] = d;
-            orr[w] = std::sqrt(r2);
-            ++w;
-          }
-        }
-      } else {
-        for (Index k = kb; k < ke; ++k) {
-          const Index jj = vj[k];
-          const Vec<D> d = dom.separation(xi, x[jj]);
-          const double r2 = d.squaredNorm();
-          if (r2 < R2) {
-            oj[w] = jj;
-            orij[w] = d;
-            orr[w] = std::sqrt(r2);
-            ++w;
-          }
-        }
-      }
+      if (interior) keep_inside([](const Vec<D>& a, const Vec<D>& b) -> Vec<D> { return a - b; });
+      else keep_inside([&dom](const Vec<D>& a, const Vec<D>& b) { return dom.separation(a, b); });
       out.ends[i] = w;
     }
     out.spans[c] = {static_cast<std::size_t>(w0), static_cast<std::size_t>(w)};
