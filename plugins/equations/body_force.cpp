@@ -2,6 +2,8 @@
 #include <meniscus/error.hpp>
 #include <meniscus/registry.hpp>
 
+#include "common.hpp"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -13,7 +15,7 @@ template <int D>
 class BodyForce : public Equation<D> {
  public:
   explicit BodyForce(const Params& p) : given_(p.vec("g")) {
-    if (!given_.empty()) g_ = to_vec(given_, "/g", "the parameter g");
+    if (!given_.empty()) g_ = dimension_vector<D>(given_, "/g", "the parameter g");
   }
 
   static PluginInfo info() {
@@ -39,7 +41,7 @@ class BodyForce : public Equation<D> {
 
   void setup(const SetupContext& s) override {
     h_ = s.h;
-    if (given_.empty()) g_ = s.gravity.empty() ? Vec<D>::Zero() : to_vec(s.gravity, "/gravity", "the scene's gravity");
+    if (given_.empty()) g_ = s.gravity.empty() ? Vec<D>::Zero() : dimension_vector<D>(s.gravity, "/gravity", "the scene's gravity");
   }
 
   bool uses_neighbours() const override { return false; }
@@ -58,15 +60,6 @@ class BodyForce : public Equation<D> {
   }
 
  private:
-  static Vec<D> to_vec(const std::vector<double>& g, const std::string& pointer, const std::string& what) {
-    if (static_cast<int>(g.size()) != D)
-      throw InputError("", pointer, what + " with " + std::to_string(D) + " components (the scene's dimension)",
-                       std::to_string(g.size()) + " components");
-    Vec<D> out;
-    for (int k = 0; k < D; ++k) out[k] = g[k];
-    return out;
-  }
-
   std::vector<double> given_;
   Vec<D> g_ = Vec<D>::Zero();
   double h_ = 0;

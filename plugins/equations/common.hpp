@@ -2,9 +2,12 @@
 // Small helpers shared by the basic weakly-compressible equations (EOS time-step limits, the
 // smoothing length an equation works with).
 #include <meniscus/equation.hpp>
+#include <meniscus/error.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 namespace meniscus::basic {
 
@@ -22,6 +25,18 @@ double max_speed(const Vec<D>* v, Index n) {
 template <int D>
 double acoustic_dt_limit(const StageContext<D>& ctx, double h, double c0) {
   return 0.25 * h / (c0 + max_speed(ctx.vector("v"), ctx.n()));
+}
+
+// A vector parameter (or the scene's gravity) as a Vec<D>; an InputError at `pointer` when it does not
+// have D components.
+template <int D>
+Vec<D> dimension_vector(const std::vector<double>& g, const std::string& pointer, const std::string& what) {
+  if (static_cast<int>(g.size()) != D)
+    throw InputError("", pointer, what + " with " + std::to_string(D) + " components (the scene's dimension)",
+                     std::to_string(g.size()) + " components");
+  Vec<D> out;
+  for (int k = 0; k < D; ++k) out[k] = g[k];
+  return out;
 }
 
 // The smoothing length given at setup (scene h times the equation's h_factor); the stage's h only

@@ -3,6 +3,8 @@
 #include <meniscus/error.hpp>
 #include <meniscus/registry.hpp>
 
+#include "../equations/common.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -17,7 +19,7 @@ class WallPressure : public Equation<D> {
   explicit WallPressure(const Params& p)
       : c0_(p.num("c0")), pb_(p.num("p_b")), gamma_(p.num("gamma")), tait_(p.str("eos") == "tait"),
         no_slip_(p.str("slip") == "no_slip"), given_g_(p.vec("g")) {
-    if (!given_g_.empty()) g_ = to_vec(given_g_, "/g", "the parameter g");
+    if (!given_g_.empty()) g_ = basic::dimension_vector<D>(given_g_, "/g", "the parameter g");
   }
 
   static PluginInfo info() {
@@ -60,7 +62,7 @@ class WallPressure : public Equation<D> {
   }
 
   void setup(const SetupContext& s) override {
-    if (given_g_.empty()) g_ = s.gravity.empty() ? Vec<D>::Zero() : to_vec(s.gravity, "/gravity", "the scene's gravity");
+    if (given_g_.empty()) g_ = s.gravity.empty() ? Vec<D>::Zero() : basic::dimension_vector<D>(s.gravity, "/gravity", "the scene's gravity");
   }
 
   void run(const StageContext<D>& ctx) override {
@@ -115,15 +117,6 @@ class WallPressure : public Equation<D> {
       // no slip: v_w = 2 v_wall - v~_w with v_wall = 0 (eq. 22); free slip: v_w = v~_w
       vg[i] = no_slip ? Vec<D>(-vt) : vt;
     });
-  }
-
-  static Vec<D> to_vec(const std::vector<double>& g, const std::string& pointer, const std::string& what) {
-    if (static_cast<int>(g.size()) != D)
-      throw InputError("", pointer, what + " with " + std::to_string(D) + " components (the scene's dimension)",
-                       std::to_string(g.size()) + " components");
-    Vec<D> out;
-    for (int k = 0; k < D; ++k) out[k] = g[k];
-    return out;
   }
 
   double c0_, pb_, gamma_;
