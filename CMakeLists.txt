@@ -22,6 +22,9 @@ find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unknown-pragmas)
+# Nothing reads errno after a math call: without it sqrt is one instruction (and vectorises)
+# instead of a test and a possible library call per pair. Results are unchanged (IEEE sqrt).
+add_compile_options(-fno-math-errno)
 if(MENISCUS_NATIVE AND NOT MENISCUS_SANITIZE)
   add_compile_options(-march=native)
 endif()
@@ -40,6 +43,10 @@ endif()
 file(GLOB MENISCUS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/src/*.cpp)
 add_library(meniscus_core SHARED ${MENISCUS_CORE_SOURCES})
 add_library(meniscus::core ALIAS meniscus_core)
+# Pair distances as Eigen's squaredNorm computes them (a sum of products, no FMA), in the vector
+# select loop and its scalar fallback alike: the selected r is then bit-for-bit the same however
+# the compiler schedules it.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/core/src/neighbours.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(meniscus_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/core/include>
   $<INSTALL_INTERFACE:include>)

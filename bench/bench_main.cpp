@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <random>
 #include <set>
@@ -65,6 +66,31 @@ void BM_NeighbourBuild(benchmark::State& st) {
   st.counters["ns_per_particle"] = benchmark::Counter(1e-9 * xs.size(), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+// What a step pays between full builds: the pairs inside the support selected from a Verlet list
+// built with `skin` (range 2, in percent of the support radius).
+template <int D>
+void BM_NeighbourSelect(benchmark::State& st) {
+  Domain<D> dom;
+  double dx;
+  auto x = points<D>(st.range(0), false, dom, dx);
+  const double radius = 3 * 1.3 * dx, skin = 0.01 * st.range(1);
+  NeighbourSearch<D> ns(dom, radius * (1 + skin));
+  NeighbourList<D> verlet, nl;
+  auto perm = ns.morton_order(x.data(), static_cast<Index>(x.size()));
+  std::vector<Vec<D>> xs(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) xs[i] = x[perm[i]];
+  ns.build(xs.data(), static_cast<Index>(xs.size()), verlet, false);
+  ns.select(xs.data(), static_cast<Index>(xs.size()), verlet, radius, nl);
+  for (auto _ : st) {
+    ns.select(xs.data(), static_cast<Index>(xs.size()), verlet, radius, nl);
+    benchmark::DoNotOptimize(nl.j.data());
+  }
+  st.counters["particles"] = static_cast<double>(xs.size());
+  st.counters["candidates"] = static_cast<double>(verlet.pairs()) / xs.size();
+  st.counters["neighbours"] = static_cast<double>(nl.active_pairs()) / xs.size();
+  st.counters["ns_per_particle"] = benchmark::Counter(1e-9 * xs.size(), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 // One full time step of a scheme on a static droplet (R = 0.25 in a periodic unit box; quintic
 // spline, h = 1.3 dx): us per particle-step, plus the share of the step spent in each part.
 const char* kSchemes[] = {"wcsph", "csf", "momentum_conserving", "singularity_removal", "adami_2010", "shadloo_yildiz_2011"};
@@ -84,6 +110,8 @@ void BM_Step(benchmark::State& st) {
     "time": {"tf": 1}})");
   scene["dx"] = dx;
   scene["scheme"] = scheme;
+  // A fixed skin instead of the tuned one (to explore the trade-off).
+  if (const char* skin = std::getenv("MENISCUS_BENCH_SKIN")) scene["neighbours"] = {{"skin", std::atof(skin)}, {"adapt_skin", false}};
   if (D == 3) {
     scene["dim"] = 3;
     scene["domain"] = json::parse(R"({"min": [0, 0, 0], "max": [1, 1, 1], "periodic": [true, true, true]})");
@@ -107,6 +135,7 @@ void BM_Step(benchmark::State& st) {
   // run. (Reordering inside a loop of 3 iterations would count it once in 3 steps, not once in 50.)
   using clock = std::chrono::steady_clock;
   sim->timers.clear();
+  const long rebuilds0 = sim->rebuilds;
   long steps = 0;
   const auto t0 = clock::now();
   for (auto _ : st) {
@@ -115,6 +144,7 @@ void BM_Step(benchmark::State& st) {
   }
   const double plain_s = std::chrono::duration<double>(clock::now() - t0).count() / std::max(1L, steps);
   std::map<std::string, double> plain = sim->timers;
+  const long rebuilds_timed = sim->rebuilds - rebuilds0;
   sim->timers.clear();
   double reorder_s = plain_s;
   std::map<std::string, double> reo;
@@ -140,6 +170,8 @@ void BM_Step(benchmark::State& st) {
   st.counters["bytes_per_particle"] = static_cast<double>(sim->bytes()) / np;
   st.counters["pairs_per_particle"] = static_cast<double>(sim->nl.active_pairs()) / np;
   st.counters["verlet_pairs_per_particle"] = static_cast<double>(sim->verlet.pairs()) / np;
+  st.counters["skin"] = sim->skin;
+  st.counters["rebuilds_per_step"] = static_cast<double>(rebuilds_timed) / std::max(1L, steps);
   // Shares of the (amortised) step wall time: neighbours = list build/refresh + reorder; kernel =
   // W and dW/dr per pair; stage:NAME = the equations of that stage; the rest (integrator updates,
   // position wrapping, zeroing of accumulators) is step - the timed parts.
@@ -168,6 +200,8 @@ BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {10000}, {1, 2}})->Unit(
 BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(12);
 BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1}, {1000000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(BM_Step<3>)->ArgsProduct({{0, 1}, {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_NeighbourSelect<2>)->ArgsProduct({{10000, 100000}, {5, 15}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_NeighbourSelect<3>)->ArgsProduct({{100000}, {5, 15}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourBuild<2>)->ArgsProduct({{10000, 100000, 1000000}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourBuild<3>)->ArgsProduct({{10000, 100000, 1000000}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -62,7 +62,8 @@ std::string checkpoint_bytes(const Simulation<D>& sim) {
   const bool have_built = sim.list_valid && static_cast<Index>(sim.x_built.size()) == n;
   if (have_built) put(blobs, sim.x_built.data()->data(), static_cast<std::size_t>(n) * D);
   json header = {{"scene", sim.resolved}, {"dim", D}, {"particles", n}, {"t", sim.t}, {"step", sim.step}, {"dt", sim.dt},
-                 {"globals", sim.globals}, {"fields", fields}, {"x_built", have_built}, {"rebuilds", sim.rebuilds}};
+                 {"globals", sim.globals}, {"fields", fields}, {"x_built", have_built}, {"rebuilds", sim.rebuilds},
+                 {"skin", sim.skin}};
   const std::string h = header.dump();
   std::string out(kMagic);
   const std::uint64_t hl = h.size();
@@ -111,6 +112,12 @@ void read_checkpoint(const std::string& path, Simulation<D>& sim) {
   sim.globals = h.at("globals").get<std::map<std::string, double>>();
   sim.rebuilds = h.at("rebuilds").get<long>();
   sim.list_valid = false;
+  // The skin the list was built with (adapt_skin may have changed it): x may have moved up to half
+  // of it from x_built.
+  if (h.contains("skin") && h.at("skin").is_number() && h.at("skin").get<double>() != sim.skin) {
+    sim.skin = h.at("skin").get<double>();
+    sim.search = std::make_unique<NeighbourSearch<D>>(sim.search_domain, sim.support_radius * (1 + sim.skin));
+  }
   if (h.at("x_built").get<bool>()) {
     // Rebuild the very list the run had: built at x_built, refreshed at x.
     std::vector<Vec<D>> xb(n);

@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -12,7 +13,7 @@ namespace meniscus {
 template <int D>
 std::size_t NeighbourList<D>::bytes() const {
   std::size_t b = offsets.capacity() * sizeof(Index) + ends.capacity() * sizeof(Index) + j.capacity() * sizeof(Index) +
-                  rij.capacity() * sizeof(Vec<D>) + r.capacity() * sizeof(double);
+                  r.capacity() * sizeof(double) + wrap.capacity();
   for (auto& c : classes) b += (c.w.capacity() + c.f.capacity()) * sizeof(double);
   return b;
 }
@@ -29,6 +30,30 @@ NeighbourSearch<D>::NeighbourSearch(const Domain<D>& domain, double radius) : do
     nc_[k] = std::min(nc_[k], 1 << 20);
     cell_size_[k] = L[k] / nc_[k];
   }
+  inner_lo_ = domain.lo;
+  inner_hi_ = domain.hi;
+  for (int k = 0; k < D; ++k) {
+    if (!domain.periodic[k]) {
+      inner_lo_[k] = -kInf;
+      inner_hi_[k] = kInf;
+    } else {
+      // A margin over the radius: a pair found through an image at exactly the radius (lattice
+      // points on the face) has its shifted separation rounded below it.
+      any_periodic_ = true;
+      const double reach = radius + 1e-9 * L[k];
+      inner_lo_[k] += reach;
+      inner_hi_[k] -= reach;
+    }
+  }
+}
+
+template <int D>
+void NeighbourSearch<D>::set_geometry(const Vec<D>* x, Index n, NeighbourList<D>& out) const {
+  out.x = x;
+  out.domain = domain_;
+  out.wrap.resize(n);
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) out.wrap[i] = may_wrap(x[i]);
 }
 
 template <int D>
@@ -86,19 +111,15 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
     Buf& b = bufs[t];
     b.begin = static_cast<Index>((long long)n * t / tn);
     b.end = static_cast<Index>((long long)n * (t + 1) / tn);
-    b.j.clear(); b.rij.clear(); b.r.clear();
+    b.j.clear(); b.r.clear();
     std::array<int, 27> cells;
     std::array<Vec<D>, 27> shifts;
     std::vector<Index> order, tj;
-    std::vector<Vec<D>> trij;
     std::vector<double> tr;
     for (Index i = b.begin; i < b.end; ++i) {
       const Index before = static_cast<Index>(b.j.size());
       b.j.push_back(i);
-      if (pair_data) {
-        b.rij.push_back(Vec<D>::Zero());
-        b.r.push_back(0.0);
-      }
+      if (pair_data) b.r.push_back(0.0);
       // Neighbouring cells with the periodic image shift of each, so the inner loop needs no
       // minimum-image branches. Axes with fewer than 3 periodic cells would visit a cell twice:
       // there the cells are deduplicated and the minimum image is taken per pair instead.
@@ -137,10 +158,7 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
             const Index jj = cell_items_[s];
             if (jj == i) continue;
             b.j.push_back(jj);
-            if (pair_data) {
-              b.rij.push_back(d);
-              b.r.push_back(std::sqrt(r2));
-            }
+            if (pair_data) b.r.push_back(std::sqrt(r2));
           }
         }
       }
@@ -153,10 +171,9 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
         order.resize(cnt - 1);
         for (Index q = 0; q < cnt - 1; ++q) order[q] = before + 1 + q;
         std::sort(order.begin(), order.end(), [&](Index a, Index c) { return b.j[a] < b.j[c]; });
-        tj.clear(); trij.clear(); tr.clear();
-        for (Index q : order) { tj.push_back(b.j[q]); trij.push_back(b.rij[q]); tr.push_back(b.r[q]); }
+        tj.clear(); tr.clear();
+        for (Index q : order) { tj.push_back(b.j[q]); tr.push_back(b.r[q]); }
         std::copy(tj.begin(), tj.end(), b.j.begin() + before + 1);
-        std::copy(trij.begin(), trij.end(), b.rij.begin() + before + 1);
         std::copy(tr.begin(), tr.end(), b.r.begin() + before + 1);
       }
       out.offsets[i + 1] = cnt;
@@ -165,7 +182,6 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
   for (Index i = 0; i < n; ++i) out.offsets[i + 1] += out.offsets[i];
   const std::size_t total = static_cast<std::size_t>(out.offsets[n]);
   out.j.resize(total);
-  out.rij.resize(pair_data ? total : 0);
   out.r.resize(pair_data ? total : 0);
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
   for (int t = 0; t < nt; ++t) {
@@ -173,12 +189,12 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
     if (b.begin >= b.end) continue;
     const std::size_t o = out.offsets[b.begin];
     std::copy(b.j.begin(), b.j.end(), out.j.begin() + o);
-    if (!pair_data) continue;
-    std::copy(b.rij.begin(), b.rij.end(), out.rij.begin() + o);
-    std::copy(b.r.begin(), b.r.end(), out.r.begin() + o);
+    if (pair_data) std::copy(b.r.begin(), b.r.end(), out.r.begin() + o);
   }
   out.ends.assign(out.offsets.begin() + 1, out.offsets.end());
   out.spans.assign(1, {0, total});
+  if (pair_data) set_geometry(x, n, out);
+  else out.x = nullptr;
 }
 
 template <int D>
@@ -192,78 +208,57 @@ void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>
   out.offsets.resize(n + 1);
   out.ends.resize(n);
   out.j.resize(room);
-  out.rij.resize(room);
   out.r.resize(room);
   out.spans.resize(nchunks);
   out.offsets[n] = static_cast<Index>(room);
+  set_geometry(x, n, out);
   const double R2 = radius * radius;
   const Domain<D> dom = domain_;
-  // Rows of particles farther than the list radius from every periodic face have no wrapped
-  // neighbour: a plain difference, no minimum-image branches.
-  const double reach = radius_;
-  Vec<D> inner_lo = dom.lo, inner_hi = dom.hi;
-  bool any_periodic = false;
-  for (int k = 0; k < D; ++k) {
-    if (!dom.periodic[k]) {
-      inner_lo[k] = -kInf;
-      inner_hi[k] = kInf;
-    } else {
-      any_periodic = true;
-      inner_lo[k] += reach;
-      inner_hi[k] -= reach;
-    }
-  }
-  const Index* vj = verlet.j.data();
-  Index* oj = out.j.data();
-  Vec<D>* orij = out.rij.data();
-  double* orr = out.r.data();
 #pragma omp parallel for schedule(static)
   for (Index c = 0; c < nchunks; ++c) {
+    // Local copies: the outlined OpenMP body would otherwise reload the shared pointers after every
+    // store (they might alias), which cost more than the distance test.
+    const Index* const vj = verlet.j.data();
+    const Index* const voff = verlet.offsets.data();
+    const Index* const vend = verlet.ends.data();
+    const unsigned char* const wrap = out.wrap.data();
+    Index* const oj = out.j.data();
+    double* const orr = out.r.data();
+    Index* const ooff = out.offsets.data();
+    Index* const oend = out.ends.data();
+    const double r2_max = R2;
     const Index ib = c * kChunk, ie = std::min(n, ib + kChunk);
-    Index w = verlet.offsets[ib];
+    Index w = voff[ib];
     const Index w0 = w;
     for (Index i = ib; i < ie; ++i) {
       const Vec<D> xi = x[i];
-      out.offsets[i] = w;
+      ooff[i] = w;
       oj[w] = i;
-      orij[w] = Vec<D>::Zero();
       orr[w] = 0.0;
       ++w;
-      const Index kb = verlet.offsets[i] + 1, ke = verlet.ends[i];  // the first entry is i itself
-      // The pairs inside the radius, in Verlet order; `sep` is the plain difference or the minimum image.
-      auto keep_inside = [&](auto sep) {
-        for (Index k = kb; k < ke; ++k) {
-          const Index jj = vj[k];
-          const Vec<D> d = sep(xi, x[jj]);
-          const double r2 = d.squaredNorm();
-          if (r2 < R2) {
-            oj[w] = jj;
-            orij[w] = d;
-            orr[w] = std::sqrt(r2);
-            ++w;
-          }
-        }
-      };
-      const bool interior = !any_periodic || ((xi.array() >= inner_lo.array()).all() && (xi.array() <= inner_hi.array()).all());
-      if (interior) keep_inside([](const Vec<D>& a, const Vec<D>& b) -> Vec<D> { return a - b; });
-      else keep_inside([&dom](const Vec<D>& a, const Vec<D>& b) { return dom.separation(a, b); });
-      out.ends[i] = w;
+      const Index kb = voff[i] + 1, ke = vend[i];  // the first entry is i itself
+      // The pairs inside the radius, in Verlet order, r^2 = |x_i - x_j|^2 with the minimum image
+      // in rows that may reach one (as NeighbourList::rij recomputes x_i - x_j).
+      const bool wrap_row = wrap[i] != 0;
+      for (Index k = kb; k < ke; ++k) {
+        const Index jj = vj[k];
+        const Vec<D> d = wrap_row ? dom.separation(xi, x[jj]) : Vec<D>(xi - x[jj]);
+        double r2 = d[0] * d[0];
+        for (int q = 1; q < D; ++q) r2 += d[q] * d[q];
+        // Written always, kept by advancing w: no branch to mispredict on a disordered particle
+        // set (twice as fast there as a branch); the slot past a row's last pair lies in its
+        // Verlet room and is overwritten by the next row or left unused.
+        oj[w] = jj;
+        orr[w] = r2;  // r once the chunk is done
+        w += r2 < r2_max;
+      }
+      oend[i] = w;
     }
+    // The square roots in one contiguous, vectorised sweep: one per pair in the loop above, each
+    // of ~20 cycles' latency, took half of this function's time.
+#pragma omp simd
+    for (Index k = w0; k < w; ++k) orr[k] = std::sqrt(orr[k]);
     out.spans[c] = {static_cast<std::size_t>(w0), static_cast<std::size_t>(w)};
-  }
-}
-
-template <int D>
-void NeighbourSearch<D>::refresh(const Vec<D>* x, Index n, NeighbourList<D>& out) const {
-  const Domain<D> dom = domain_;
-#pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i) {
-    const Vec<D> xi = x[i];
-    for (Index k = out.offsets[i] + 1; k < out.ends[i]; ++k) {  // the first entry is i itself
-      const Vec<D> d = dom.separation(xi, x[out.j[k]]);
-      out.rij[k] = d;
-      out.r[k] = d.norm();
-    }
   }
 }
 

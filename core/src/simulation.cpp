@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -517,11 +518,16 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
     static const std::vector<ParamSpec> nkeys = {
         P("reorder_every", T::Integer, "steps between Morton reorderings of the particles (0: never); each forces a full neighbour build").min(0).def(50),
         P("skin", T::Number, "Verlet skin as a fraction of the support radius: the list holds pairs within (1 + skin) "
-                             "times the support and is rebuilt only when a particle has moved skin/2 of it (0: rebuild every evaluation)").min(0).max(1).def(0.15),
+                             "times the support and is rebuilt only when a particle has moved skin/2 of it (0: rebuild every evaluation); "
+                             "with adapt_skin, the starting value").min(0).max(1).def(0.15),
+        P("adapt_skin", T::Boolean, "retune the skin at every full build, between 0.02 and 0.5, to the one that minimises the measured "
+                                    "cost of selecting pairs plus rebuilding at the measured particle speed (slow flows get a thin skin, "
+                                    "fast ones a thick one); results do not depend on it, only the rebuild schedule does").def(true),
     };
     Params np = validate_params(nkeys, top.raw("neighbours"), file, "/neighbours");
     S_.reorder_every = np.integer("reorder_every");
     S_.skin = np.num("skin");
+    S_.adapt_skin = np.flag("adapt_skin") && S_.skin > 0;
     resolved["neighbours"] = np.values();
   }
 
@@ -557,7 +563,9 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
     }
   // The skin is trimmed where it would push the list radius past half a periodic box.
   for (int k = 0; k < D; ++k)
-    if (S_.domain.periodic[k]) S_.skin = std::min(S_.skin, std::max(0.0, 0.5 * S_.domain.length()[k] / radius - 1));
+    if (S_.domain.periodic[k]) S_.skin_max = std::min(S_.skin_max, std::max(0.0, 0.5 * S_.domain.length()[k] / radius - 1));
+  S_.skin = std::min(S_.skin, S_.skin_max);
+  S_.skin_min = std::min(S_.skin_min, S_.skin_max);
   S_.support_radius = radius;
   // Wall layers lie outside the domain: the search box grows by them (on non-periodic axes only).
   std::array<long, D> band_lo{}, band_hi{};
@@ -584,6 +592,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
   }
   resolved["walls"] = walls_resolved;
   S_.search = std::make_unique<NeighbourSearch<D>>(S_.search_domain, radius * (1 + S_.skin));
+  S_.ordering = std::make_unique<NeighbourSearch<D>>(S_.search_domain, radius * (1 + S_.skin));
   for (double hf : h_factors)
     S_.nl.classes.push_back({S_.h * hf, S_.kernel->support_factor() * S_.h * hf, {}, {}});
   S_.class_used.assign(h_factors.size(), false);
@@ -876,20 +885,56 @@ void Simulation<D>::refresh_neighbours() {
 #pragma omp parallel for schedule(static) reduction(max : worst)
       for (Index i = 0; i < n; ++i) worst = std::max(worst, domain.separation(x[i], x_built[i]).squaredNorm());
       rebuild = worst >= limit2;
+      moved_max = std::sqrt(worst);
     }
+    using clock = std::chrono::steady_clock;
     if (rebuild) {
+      if (adapt_skin) tune_skin();
+      const auto t0 = clock::now();
       search->build(x, n, verlet, false);
+      build_s = std::chrono::duration<double>(clock::now() - t0).count();
       x_built.assign(x, x + n);
       list_valid = true;
       ++rebuilds;
+      evals_since_build = 0;
+      moved_max = 0;
     }
-    // Every pass then loops over the pairs inside the support only, not over the skin's (a third of
-    // the Verlet pairs at skin 0.15), whose kernel values are exactly zero.
+    ++evals_since_build;
+    ++evals_since_reorder;
+    // Every pass then loops over the pairs inside the support only, not over the skin's, whose
+    // kernel values are exactly zero.
+    const auto t1 = clock::now();
     search->select(x, n, verlet, support_radius, nl);
+    select_s = std::chrono::duration<double>(clock::now() - t1).count();
   }
   ScopedTimer tm(timers["kernel"]);
   for (std::size_t c = 0; c < nl.classes.size(); ++c)
     if (class_used[c]) fill_kernel_class(nl, c, *kernel);
+}
+
+template <int D>
+void Simulation<D>::tune_skin() {
+  // Only once a whole list lifetime has been measured (build time, select time, displacement).
+  if (!(build_s > 0) || !(select_s > 0) || evals_since_build < 1) return;
+  const double rate = moved_max / evals_since_build;  // the fastest particle, per evaluation
+  // A list lives at most until the next reorder forces a rebuild.
+  const double cap = reorder_every > 0 && evals_per_reorder > 0 ? static_cast<double>(evals_per_reorder) : 1e6;
+  const double now = std::pow(1 + skin, D);
+  double best = skin, best_cost = kInf;
+  for (int q = 0;; ++q) {
+    const double s = skin_min + 0.01 * q;
+    if (s > skin_max + 1e-12) break;
+    const double life = rate > 0 ? std::clamp(0.5 * s * support_radius / rate, 1.0, cap) : cap;
+    const double cost = std::pow(1 + s, D) / now * (select_s + build_s / life);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = s;
+    }
+  }
+  if (std::abs(best - skin) > 1e-9) {
+    skin = best;
+    search = std::make_unique<NeighbourSearch<D>>(search_domain, support_radius * (1 + skin));
+  }
 }
 
 template <int D>
@@ -925,8 +970,10 @@ void Simulation<D>::evaluate() {
 template <int D>
 void Simulation<D>::reorder() {
   ScopedTimer tm(timers["reorder"]);
+  evals_per_reorder = evals_since_reorder;
+  evals_since_reorder = 0;
   wrap_positions();
-  store.permute(search->morton_order(store.vector("x"), store.size()));
+  store.permute(ordering->morton_order(store.vector("x"), store.size()));
   list_valid = false;
 }
 

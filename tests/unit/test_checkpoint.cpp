@@ -24,7 +24,13 @@ std::string blobs(const std::string& path) {
   const std::size_t m = std::strlen("MENISCUS-CHECKPOINT-1\n");
   std::uint64_t hl = 0;
   std::memcpy(&hl, all.data() + m, 8);
-  return all.substr(m + 8 + hl);
+  // The fields only: the positions of the last neighbour build (x_built, stored after them) depend
+  // on the rebuild schedule, which the skin tuning makes timing-dependent; the physics must not.
+  const json h = json::parse(all.substr(m + 8, hl));
+  std::size_t built = 0;
+  if (h.at("x_built").get<bool>()) built = h.at("particles").get<std::size_t>() * h.at("dim").get<std::size_t>() * sizeof(double);
+  const std::string rest = all.substr(m + 8 + hl);
+  return rest.substr(0, rest.size() - built);
 }
 
 RunOptions options(const std::string& out, const std::vector<std::string>& sets) {

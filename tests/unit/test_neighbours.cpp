@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <random>
+#include <limits>
 #include <set>
 
 using namespace meniscus;
@@ -32,7 +33,7 @@ void compare_with_brute_force(const Domain<D>& dom, double radius, std::vector<V
       const Index j = nl.j[k];
       EXPECT_TRUE(got.insert(j).second) << "duplicate neighbour " << j << " of " << i;
       const Vec<D> d = dom.separation(x[i], x[j]);
-      EXPECT_EQ((nl.rij[k] - d).norm(), 0.0);
+      EXPECT_EQ((nl.rij(i, k) - d).norm(), 0.0);
       EXPECT_DOUBLE_EQ(nl.r[k], d.norm());
     }
     EXPECT_EQ(got, expect) << "particle " << i;
@@ -138,44 +139,12 @@ TEST(NeighbourSearch, RadiusAboveHalfPeriodicBoxIsRefused) {
 
 namespace {
 
-// Between full builds the list is refreshed from new positions (Verlet skin): after moves smaller
-// than half the skin, the refreshed pairs within the true radius are exactly brute force's.
-TEST(NeighbourSearch, RefreshWithinSkinMatchesBruteForce) {
-  Domain<2> dom;
-  dom.periodic = {true, false};
-  auto x = random_points<2>(dom, 800, 9);
-  const double radius = 0.08, skin = 0.2;
-  NeighbourSearch<2> ns(dom, radius * (1 + skin));
-  NeighbourList<2> nl;
-  ns.build(x.data(), static_cast<Index>(x.size()), nl);
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> u(-1, 1);
-  for (auto& p : x) {
-    Vec<2> d(u(rng), u(rng));
-    p += 0.49 * skin * radius * d.normalized() * std::abs(u(rng));
-    dom.wrap(p);
-  }
-  ns.refresh(x.data(), static_cast<Index>(x.size()), nl);
-  for (Index i = 0; i < static_cast<Index>(x.size()); ++i) {
-    std::set<Index> expect, got;
-    for (Index j = 0; j < static_cast<Index>(x.size()); ++j)
-      if (dom.separation(x[i], x[j]).norm() < radius) expect.insert(j);
-    for (Index k = nl.offsets[i]; k < nl.ends[i]; ++k) {
-      EXPECT_EQ((nl.rij[k] - dom.separation(x[i], x[nl.j[k]])).norm(), 0.0);
-      if (nl.r[k] < radius) got.insert(nl.j[k]);
-    }
-    EXPECT_EQ(got, expect) << i;
-  }
-}
-
-}  // namespace
-
-namespace {
-
 // What every step uses: a Verlet list of j only (built at a radius with skin) from which the pairs
 // inside the true radius are selected at moved positions. The selection must be exactly brute force
-// (same rows, self first then increasing index, rij and r bit for bit the minimum image), in 2D and
-// 3D with periodic axes (rows near a periodic face take the minimum image, interior rows do not).
+// (same rows, self first then increasing index, rij bit for bit the minimum image), in 2D and 3D
+// with periodic axes (rows near a periodic face take the minimum image, interior rows do not).
+// r is sqrt(d0^2 + d1^2 + d2^2) summed without FMA (neighbours.cpp is built so); this file's own
+// d.norm() may be fused by the compiler, so r is held to 2 ulp of it, not to the bit.
 template <int D>
 void select_matches_brute_force(std::array<bool, D> periodic, unsigned seed) {
   Domain<D> dom;
@@ -185,7 +154,7 @@ void select_matches_brute_force(std::array<bool, D> periodic, unsigned seed) {
   NeighbourSearch<D> ns(dom, radius * (1 + skin));
   NeighbourList<D> verlet, nl;
   ns.build(x.data(), static_cast<Index>(x.size()), verlet, false);
-  EXPECT_TRUE(verlet.rij.empty());
+  EXPECT_TRUE(verlet.r.empty());
   std::mt19937 rng(seed + 1);
   std::uniform_real_distribution<double> u(-1, 1);
   for (auto& p : x) {
@@ -204,8 +173,8 @@ void select_matches_brute_force(std::array<bool, D> periodic, unsigned seed) {
     std::vector<Index> got;
     for (Index k = nl.begin(i) + 1; k < nl.end(i); ++k) {
       const Vec<D> d = dom.separation(x[i], x[nl.j[k]]);
-      EXPECT_EQ((nl.rij[k] - d).norm(), 0.0);
-      EXPECT_EQ(nl.r[k], d.norm());
+      EXPECT_EQ((nl.rij(i, k) - d).norm(), 0.0);
+      EXPECT_NEAR(nl.r[k], d.norm(), 4 * std::numeric_limits<double>::epsilon() * d.norm());
       got.push_back(nl.j[k]);
     }
     EXPECT_EQ(got, expect) << "particle " << i;

@@ -24,7 +24,7 @@ struct SetupContext {
 template <int D>
 struct PairView {
   Index j;
-  const Vec<D>& rij;  // x_i - x_j
+  Vec<D> rij;         // x_i - x_j (minimum image)
   double r;
   double w;           // W(r, h) for this equation's smoothing length
   double f;           // (dW/dr)/r
@@ -35,11 +35,14 @@ template <int D>
 class NeighbourRange {
  public:
   NeighbourRange(const NeighbourList<D>& nl, const typename NeighbourList<D>::Class& c, Index i)
-      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(nl.ends[i]) {}
+      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(nl.ends[i]), xi_(nl.x[i]), wrap_(nl.wrap[i] != 0) {}
   struct iterator {
     const NeighbourRange* r;
     Index k;
-    PairView<D> operator*() const { return {r->nl_.j[k], r->nl_.rij[k], r->nl_.r[k], r->c_.w[k], r->c_.f[k]}; }
+    PairView<D> operator*() const {
+      const Index j = r->nl_.j[k];
+      return {j, r->nl_.separation(r->wrap_, r->xi_, r->nl_.x[j]), r->nl_.r[k], r->c_.w[k], r->c_.f[k]};
+    }
     iterator& operator++() { ++k; return *this; }
     bool operator!=(const iterator& o) const { return k != o.k; }
   };
@@ -50,6 +53,8 @@ class NeighbourRange {
   const NeighbourList<D>& nl_;
   const typename NeighbourList<D>::Class& c_;
   Index b_, e_;
+  Vec<D> xi_;
+  bool wrap_;
 };
 
 template <int D>

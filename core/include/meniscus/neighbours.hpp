@@ -9,15 +9,20 @@ namespace meniscus {
 
 // Pair data for every i and each neighbour j with |x_i - x_j| < radius (self included, first).
 // Row i is [offsets[i], ends[i]); rows are contiguous within each span and spans cover every row
-// (a list from select() leaves unused room between spans). rij = x_i - x_j (minimum image). For each
-// smoothing-length class c: w[c][k] = W(r_k, h_c), f[c][k] = (dW/dr)/r so that grad_i W_ij = f * rij.
+// (a list from select() leaves unused room between spans). For each smoothing-length class c:
+// w[c][k] = W(r_k, h_c), f[c][k] = (dW/dr)/r so that grad_i W_ij = f * rij.
+// rij = x_i - x_j (minimum image) is not stored but recomputed from the positions the pairs were
+// found at: a gather of x_j from cache costs less than streaming D doubles per pair through every
+// pass (the passes are memory-bound), and it is bit-identical to what the search computed.
 template <int D>
 struct NeighbourList {
   std::vector<Index> offsets;  // size n+1: row starts (offsets[n]: the room of the arrays)
   std::vector<Index> ends;     // size n: row ends
   std::vector<Index> j;
-  std::vector<Vec<D>> rij;
   std::vector<double> r;
+  const Vec<D>* x = nullptr;        // the positions the pairs were found at (valid until they move)
+  Domain<D> domain;                 // for the minimum image
+  std::vector<unsigned char> wrap;  // per row: 1 if the row may reach a periodic image
   struct Span {
     std::size_t b, e;  // pair range [b, e) holding whole consecutive rows
   };
@@ -38,6 +43,11 @@ struct NeighbourList {
     return s;
   }
   std::size_t bytes() const;
+  // x_i - x_j as the search computed it: the minimum image only in rows that may reach one.
+  Vec<D> separation(bool wrap_row, const Vec<D>& xi, const Vec<D>& xj) const {
+    return wrap_row ? domain.separation(xi, xj) : Vec<D>(xi - xj);
+  }
+  Vec<D> rij(Index i, Index k) const { return separation(wrap[i] != 0, x[i], x[j[k]]); }
 };
 
 template <int D>
@@ -46,19 +56,16 @@ class NeighbourSearch {
   // Cells are at least `radius` wide; `radius` must not exceed half a periodic box length.
   NeighbourSearch(const Domain<D>& domain, double radius);
 
-  // Fills offsets, j, rij, r of `out` for pairs closer than the radius. Each particle's row is the
+  // Fills offsets, j, r (and x, domain, wrap) of `out` for pairs closer than the radius. Each particle's row is the
   // particle itself, then its neighbours by increasing index (independent of threads and cells).
-  // pair_data false: offsets, ends and j only (a Verlet list for select()).
+  // pair_data false: offsets, ends and j only (a Verlet list for select()). `x` must outlive the
+  // use of the list's rij.
   void build(const Vec<D>* x, Index n, NeighbourList<D>& out, bool pair_data = true);
 
   // The pairs of `verlet` (a list built with a larger radius) closer than `radius` at positions x,
-  // with rij and r, in the same row order; each row keeps its particle first. Rows are written in
+  // with r (rij from x), in the same row order; each row keeps its particle first. Rows are written in
   // fixed chunks of particles (one span each), so the result does not depend on the thread count.
   void select(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out) const;
-
-  // Recomputes rij and r of the pairs already in `out` from new positions (a Verlet list between
-  // full builds: the caller rebuilds before any pair not in the list can come within the radius).
-  void refresh(const Vec<D>* x, Index n, NeighbourList<D>& out) const;
 
   // A permutation that sorts particles along the Morton (Z-order) curve of their cells.
   std::vector<Index> morton_order(const Vec<D>* x, Index n) const;
@@ -68,14 +75,20 @@ class NeighbourSearch {
 
  private:
   std::array<int, D> cell_of(const Vec<D>& x) const;
+  // Can a particle at x have a neighbour across a periodic face (within the list radius)?
+  bool may_wrap(const Vec<D>& x) const {
+    return any_periodic_ && !((x.array() >= inner_lo_.array()).all() && (x.array() <= inner_hi_.array()).all());
+  }
+  void set_geometry(const Vec<D>* x, Index n, NeighbourList<D>& out) const;
   Domain<D> domain_;
   double radius_;
   std::array<int, D> nc_{};
   Vec<D> cell_size_;
+  Vec<D> inner_lo_, inner_hi_;  // the box of particles farther than the radius from every periodic face
+  bool any_periodic_ = false;
   std::vector<Index> cell_start_, cell_items_, particle_cell_, fill_;
   struct Buf {
     std::vector<Index> j;
-    std::vector<Vec<D>> rij;
     std::vector<double> r;
     Index begin = 0, end = 0;
   };

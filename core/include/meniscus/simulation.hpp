@@ -52,6 +52,9 @@ class Simulation {
 
   // Neighbours: one build per evaluation, shared by every equation.
   std::unique_ptr<NeighbourSearch<D>> search;
+  // The grid of the Morton reordering: the starting skin's cells, kept when the skin is retuned, so
+  // that the particle order (hence the summation order and the round-off) does not depend on it.
+  std::unique_ptr<NeighbourSearch<D>> ordering;
   NeighbourList<D> nl;      // this evaluation's pairs (closer than the largest support radius)
   NeighbourList<D> verlet;  // the Verlet list (support radius plus skin; j only) nl is selected from
   std::vector<bool> class_used;
@@ -60,6 +63,16 @@ class Simulation {
   std::vector<Vec<D>> x_built;             // positions at the last full build
   bool list_valid = false;
   long rebuilds = 0;
+  // Skin tuning (neighbours.adapt_skin): at each full build the skin is set to the one that
+  // minimises the measured cost per evaluation, select (~ candidates, (1 + skin)^D) plus the build
+  // spread over the evaluations the list would last at the measured particle speed. The selected
+  // pairs do not depend on the skin, so neither do the results; only the rebuild schedule does.
+  bool adapt_skin = true;
+  double skin_min = 0.02, skin_max = 0.5;
+  double build_s = 0, select_s = 0;  // wall seconds of the last build and select
+  double moved_max = 0;              // largest displacement since the last build
+  long evals_since_build = 0, evals_since_reorder = 0, evals_per_reorder = 0;
+  void tune_skin();
 
   // Time.
   double t = 0, dt = 0, tf = 0;
@@ -75,8 +88,8 @@ class Simulation {
   // runs every equation in order.
   void evaluate();
   // Brings the neighbour list and kernel values up to date with the positions: a full build when
-  // some particle moved half the skin since the last one (or after a reorder), else only the pair
-  // geometry of the stored pairs is recomputed. Pairs beyond a class's support get W = 0.
+  // some particle moved half the skin since the last one (or after a reorder), then the pairs
+  // inside the support are selected from it (rij is recomputed from x by the passes).
   void refresh_neighbours();
   // Sorts particles along a Morton curve (every `reorder_every` steps, called by the runner).
   void reorder();
