@@ -218,7 +218,7 @@ def measure(a):
     loads = []  # (what, load before, load after)
 
     # ---- Google Benchmark: full step per scheme at 1e4 / 1e5 (1 and 2 threads), neighbour build.
-    steps_b, nb_b, bench_cmds, bench_ctx = [], [], [], {}
+    steps_b, nb_b, sel_b, bench_cmds, bench_ctx = [], [], [], [], {}
     if not a.no_bench:
         # Two-thread cases with OMP_WAIT_POLICY=passive: see the scaling section for why.
         sizes = ["10000"] + ([] if a.quick else ["100000"]) + (["1000000"] if a.full else [])
@@ -234,6 +234,7 @@ def measure(a):
         else:
             groups.append(("neighbour build, one thread, uniform", r"^BM_NeighbourBuild<2>/10000/0/" if a.quick else
                            r"^BM_NeighbourBuild<(2>/[0-9]+|3>/(10000|100000))/0/", True, None))
+        groups.append(("pair selection from a Verlet list, one thread", r"^BM_NeighbourSelect<2>/" if a.quick else r"^BM_NeighbourSelect<", True, None))
         for what, filt, one, policy in groups:
             bs, ctx, la0, la1, shown = bench(filt, one, policy)
             bench_ctx = ctx or bench_ctx
@@ -242,6 +243,10 @@ def measure(a):
             for b in bs:
                 if b["name"].startswith("BM_Step"):
                     steps_b.append(parse_step(b))
+                elif b["name"].startswith("BM_NeighbourSelect"):
+                    parts = b["name"].split("/")
+                    sel_b.append(dict(dim=int(parts[0][-2]), particles=int(b["particles"]), skin=int(parts[2]) / 100,
+                                      candidates=b["candidates"], neighbours=b["neighbours"], ns=b["ns_per_particle"]))
                 else:
                     parts = b["name"].split("/")
                     nb_b.append(dict(dim=int(parts[0][-2]), particles=int(b["particles"]), droplet=parts[2] == "1",
@@ -331,7 +336,7 @@ def measure(a):
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every)
+    return dict(quick=a.quick, full=a.full, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every)
 
 
 def main():
@@ -369,6 +374,7 @@ def main():
         raw["m"]["binaries"] = b if all(v < raw["m"]["date"] for v in b.values()) else {}
     m, la_start, la_end, minutes, loads = raw["m"], raw["la_start"], raw["la_end"], raw["minutes"], raw["loads"]
     steps_b, nb_b, bench_cmds, bench_ctx = raw["steps_b"], raw["nb_b"], raw["bench_cmds"], raw["bench_ctx"]
+    sel_b = raw.get("sel_b", [])
     mem, outp, scal, skipped, prof, out_every = raw["mem"], raw["outp"], raw["scal"], raw["skipped"], raw["prof"], raw["out_every"]
 
     # ================================================================ figures
@@ -431,8 +437,9 @@ def main():
         targets.append((f"neighbour search + periodic handling <= {T_NEIGH:.0%} of a step (Google Benchmark, one thread)",
                         ", ".join(f"csf {b['shares']['neighbours']:.0%} (N={b['particles']})" for b in csf) +
                         f"; worst over schemes {worst:.0%}", verdict(worst <= T_NEIGH),
-                        "list build + Verlet refresh + Morton reorder (periodic images are handled inside them; "
-                        "position wrapping is in 'other')"))
+                        "Verlet list build + pair selection + Morton reorder (periodic images are handled inside them; "
+                        "position wrapping is in 'other'); the benchmark's timed loop has no reorder, so the tuned skin is "
+                        "the thinnest (0.02) for this nearly static scene"))
 
     # 5. output overhead.
     ov = []
@@ -628,6 +635,15 @@ def main():
             L.append(f"| {b['dim']} | {b['particles']} | {'droplet' if b['droplet'] else 'uniform'} | {b['neighbours']:.1f} | {b['ns']:.0f} |")
         L += [""]
 
+    if sel_b:
+        L += ["## Pair selection (Google Benchmark `BM_NeighbourSelect`, one thread)", "",
+              "What a step pays between full builds: the pairs inside the support (3 x 1.3 dx) selected from a j-only Verlet "
+              "list built with the given skin, on a jittered (disordered) lattice in a periodic unit box.", "",
+              "| dim | particles | skin | candidates/particle | neighbours/particle | ns per particle |", "|---|---|---|---|---|---|"]
+        for b in sel_b:
+            L.append(f"| {b['dim']} | {b['particles']} | {b['skin']:.2f} | {b['candidates']:.1f} | {b['neighbours']:.1f} | {b['ns']:.0f} |")
+        L += [""]
+
     if mem:
         L += ["## Memory per particle by scheme", "",
               "`scenes/static_droplet.json` with `--set scheme=S --set h_over_dx=1.3 --set constants.p_b=0 --set time.max_steps=3`, "
@@ -656,13 +672,14 @@ def main():
         if pairs and csf:
             bg, sm = csf["big"], csf["small"]
             marg = (bg["_rss_bytes"] - sm["_rss_bytes"]) / (bg["particles"] - sm["particles"])
-            L += [f"Reading the table: with {pairs:.0f} pairs per particle (Verlet list, 2D, h = 1.3 dx, from the benchmark) the "
-                  f"neighbour list is {pairs:.0f} x (4 B j + 16 B rij + 8 B r + 16 B w, f per smoothing-length class) = "
-                  f"{pairs * 44:.0f} B of csf's {bg['bytes_per_particle']:.0f} B per particle; the particle columns are the rest. "
+            L += [f"Reading the table: with {pairs:.0f} pairs per particle (inside the support, 2D, h = 1.3 dx, from the benchmark) the "
+                  f"selected list is {pairs:.0f} x (4 B j + 8 B r + 16 B w, f per smoothing-length class; rij is recomputed "
+                  f"from x, not stored) = {pairs * 28:.0f} B, counted over its room (the Verlet list's length, plus the Verlet "
+                  f"list's own 4 B j per candidate), of csf's {bg['bytes_per_particle']:.0f} B per particle; the particle columns are the rest. "
                   "Schemes differ by their columns (tens of bytes) and by extra smoothing-length classes (16 B per pair each: "
                   "shadloo_yildiz_2011's curvature at a scaled h). The measured marginal RSS is "
-                  f"{marg - bg['bytes_per_particle']:.0f} B per particle above summary.json's figure, about one more copy of j, rij "
-                  f"and r ({pairs * 28:.0f} B): consistent with the per-thread build buffers that NeighbourSearch keeps between "
+                  f"{marg - bg['bytes_per_particle']:.0f} B per particle above summary.json's figure: consistent with the "
+                  "per-thread build buffers that NeighbourSearch keeps between "
                   "builds (plus x_built, the sorted positions and cell arrays), which Simulation::bytes() does not count.", ""]
 
     if ov:

@@ -79,11 +79,11 @@ TEST(Scenes, OscillatingDropletMorrisFieldOscillates) {
   EXPECT_LT(metric(s, "period_rel_err"), 0.25);
 }
 
-// 3D static droplet at dx = 0.05 (R/dx = 5, 4096 particles, tf = 0.3, ~6 s): dp within 30% of the 3D
-// Laplace jump 2 sigma/R (measured +20% at this coarse resolution); a curvature with the 2D value 1/R
-// would give -50%.
+// 3D static droplet at dx = 0.05 (R/dx = 5, 4096 particles, tf = 0.3, ~6 s) and h = 1.3 dx (the
+// scene's 1.5 dx puts the support at 90% of R at this coarse spacing: +29%): dp within 30% of the 3D
+// Laplace jump 2 sigma/R (measured +20%); a curvature with the 2D value 1/R would give -50%.
 TEST(Scenes, StaticDroplet3DLaplaceJumpIsTwoSigmaOverR) {
-  json s = run("static_droplet_3d", "static3d", {"dx=0.05", "time.tf=0.3", "metrics.0.t_average=0.15"});
+  json s = run("static_droplet_3d", "static3d", {"dx=0.05", "h_over_dx=1.3", "time.tf=0.3", "metrics.0.t_average=0.15"});
   EXPECT_NEAR(metric(s, "dp_exact"), 2.0 / 0.25, 0.5);  // 2 sigma/R_eq, R_eq from the lattice volume
   EXPECT_LT(metric(s, "dp_rel_err"), 0.30);
 }
