@@ -1,17 +1,10 @@
 // Single-mode interface metrics for a nearly flat interface y = eta(x) between two fluids, periodic
-// along x (axis 0), its normal along the last axis (y in 2D): the capillary wave (against Prosperetti's exact solution) and the Rayleigh-Taylor growth
-// rate (against the inviscid dispersion relation with surface tension).
-//
-// Both measure the amplitude of the mode cos(k (x - x0)) of the interface by a volume integral, not
-// by locating the interface: with the fluid `below` filling y < eta(x) above a flat bottom (a wall, or
-// any fixed level) and `above` the rest up to a flat top,
-//   int_below cos(k x) dA - int_above cos(k x) dA = 2 int_0^L eta cos(k x) dx = a L   (L a multiple of lambda),
-// so a = (1/L) (sum_below V_i cos(k x_i) - sum_above V_i cos(k x_i)) with the particle rest volumes
-// V_i = m_i/rho0_i (no density smearing across the interface enters; weak compressibility changes V
-// by ~(c0 Ma)^2 only). The sum is a quadrature over the particles as a Lagrangian map of the fluid:
-// smooth displacements keep it accurate to sub-particle amplitudes; wall particles are left out.
-#include <meniscus/error.hpp>
-#include <meniscus/registry.hpp>
+// along x (axis 0), its normal along the last axis (y in 2D): the capillary wave (against Prosperetti's
+// exact solution) and the Rayleigh-Taylor growth rate (against the inviscid dispersion relation with
+// surface tension). Both measure the amplitude of the mode cos(k (x - x0)) of the interface by the
+// volume integral of interface_mode.hpp, not by locating the interface; the growth-rate fit shared
+// with the kelvin_helmholtz metric is defined here.
+#include "interface_mode.hpp"
 
 #include "prosperetti.hpp"
 
@@ -22,46 +15,73 @@
 #include <vector>
 
 namespace meniscus {
+namespace single_mode {
+
+double fit_growth_rate(const std::vector<double>& t_in, const std::vector<double>& la_in, Growth shape) {
+  std::vector<double> t, la;
+  for (std::size_t i = 0; i < t_in.size() && i < la_in.size(); ++i)
+    if (std::isfinite(la_in[i]) && (shape != Growth::Sinh || t_in[i] > 0)) {
+      t.push_back(t_in[i]);
+      la.push_back(la_in[i]);
+    }
+  const std::size_t m = t.size();
+  if (m < 3) return NAN;
+  const double span = t.back() - t.front();
+  if (!(span > 0)) return NAN;
+  if (shape == Growth::Exp) {  // straight line ln a = ln A + n t
+    double mt = 0, ml = 0;
+    for (std::size_t i = 0; i < m; ++i) { mt += t[i]; ml += la[i]; }
+    mt /= static_cast<double>(m);
+    ml /= static_cast<double>(m);
+    double stl = 0, stt = 0;
+    for (std::size_t i = 0; i < m; ++i) { stl += (t[i] - mt) * (la[i] - ml); stt += (t[i] - mt) * (t[i] - mt); }
+    return stl / stt;
+  }
+  auto lncosh = [](double x) { x = std::abs(x); return x + std::log1p(std::exp(-2 * x)) - std::log(2.0); };
+  // ln sinh(n t) - ln n (the ln n goes into ln A): ln t at n = 0, the limit
+  auto lnsinh = [](double n, double tt) {
+    const double x = n * tt;
+    return x > 1e-8 ? x + std::log1p(-std::exp(-2 * x)) - std::log(2.0) - std::log(n) : std::log(tt);
+  };
+  auto f = [&](double n, double tt) { return shape == Growth::Cosh ? lncosh(n * tt) : lnsinh(n, tt); };
+  auto sse = [&](double n) {
+    double mean = 0;
+    for (std::size_t i = 0; i < m; ++i) mean += la[i] - f(n, t[i]);
+    mean /= static_cast<double>(m);
+    double s = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double r = la[i] - f(n, t[i]) - mean;
+      s += r * r;
+    }
+    return s;
+  };
+  const double hi = 50.0 / std::max(span, t.back());
+  const int K = 400;
+  int best = 0;
+  double sb = sse(0);
+  for (int q = 1; q <= K; ++q) {
+    const double s = sse(hi * q / K);
+    if (s < sb) { sb = s; best = q; }
+  }
+  double lo = hi * std::max(0, best - 1) / K, up = hi * std::min(K, best + 1) / K;
+  const double gr = 0.5 * (std::sqrt(5.0) - 1);
+  double x1 = up - gr * (up - lo), x2 = lo + gr * (up - lo), f1 = sse(x1), f2 = sse(x2);
+  for (int it = 0; it < 60; ++it) {
+    if (f1 < f2) { up = x2; x2 = x1; f2 = f1; x1 = up - gr * (up - lo); f1 = sse(x1); }
+    else { lo = x1; x1 = x2; f1 = f2; x2 = lo + gr * (up - lo); f2 = sse(x2); }
+  }
+  return 0.5 * (lo + up);
+}
+
+}  // namespace single_mode
+
 namespace {
 
 using T = ParamType;
-
-void check_pair(const PhaseTable& ph, int below, int above, const char* metric) {
-  if (below >= ph.size() || above >= ph.size() || below == above)
-    throw InputError("", "/metrics", std::string("two different fluid indices below ") + std::to_string(ph.size()) +
-                                         " for metric '" + metric + "' (below, above)",
-                     std::to_string(below) + ", " + std::to_string(above));
-}
-
-struct Mode {
-  double c = 0, s = 0;  // cos and sin components of the interface mode
-};
-
-// Mode k of the interface from the volume integral of the file comment (x along axis 0).
-template <int D>
-Mode interface_mode(const MetricContext<D>& c, int below, int above, double k, double x0) {
-  const Vec<D>* x = c.store->vector("x");
-  const double* m = c.store->scalar("m");
-  const int* ph = c.store->integer("phase");
-  const int* wall = c.store->has("wall") ? c.store->integer("wall") : nullptr;
-  const double* rho0 = c.phases->rho0.data();
-  double sc = 0, ss = 0;
-  for (Index i = 0; i < c.store->size(); ++i) {
-    if (wall && wall[i]) continue;
-    const double sgn = ph[i] == below ? 1.0 : ph[i] == above ? -1.0 : 0.0;
-    if (sgn == 0) continue;
-    const double V = m[i] / rho0[ph[i]];  // rest volume
-    const double th = k * (x[i][0] - x0);
-    sc += sgn * V * std::cos(th);
-    ss += sgn * V * std::sin(th);
-  }
-  double area = 1;  // the domain's extent across x (1 in 2D): a = sum / (L_x * extent)
-  for (int q = 1; q < D - 1; ++q) area *= c.domain->length()[q];
-  const double L = c.domain->length()[0] * area;
-  return {sc / L, ss / L};  // a = (1/L) (sum_below - sum_above) V cos(k x)
-}
-
-double wavelength_or_domain(double given, double Lx) { return given > 0 ? given : Lx; }
+using single_mode::check_pair;
+using single_mode::interface_mode;
+using single_mode::Mode;
+using single_mode::wavelength_or_domain;
 
 // ------------------------------------------------------------------------------------------------
 template <int D>
@@ -76,7 +96,7 @@ class CapillaryWave : public Metric<D> {
             "along x, both at rest at t = 0, against Prosperetti's exact linear solution for equal kinematic viscosities "
             "(rho, nu, sigma from the scene's fluids; an InputError if the two nu differ). a(t) is the signed cos mode of "
             "the interface from the volume integral a = (1/L) (sum_below - sum_above) (m/rho0) cos(k (x - x0)) over the "
-            "fluid particles (exact for a flat bottom and top; see plugins/metrics/interface_mode.cpp). a0 = the parameter, "
+            "fluid particles (exact for a flat bottom and top; see plugins/metrics/interface_mode.hpp). a0 = the parameter, "
             "or the first sample's a (the mode content of the lattice staircase, which the linear dynamics evolve like any "
             "other initial amplitude). Values: a_over_a0 = a/a0 now, a_exact_over_a0 = Prosperetti's a(t)/a0 now, "
             "amplitude_rms_err = sqrt(mean over the samples so far of ((a - a_exact)/a0)^2) (the benchmark's figure of merit "
@@ -139,7 +159,7 @@ class GrowthRate : public Metric<D> {
     return {PluginKind::Metric, "growth_rate",
             "Rayleigh-Taylor instability of a single mode: fluid `above` resting on fluid `below` under gravity g (downwards "
             "along y), periodic along x, interface y = a cos(k (x - x0)). a(t) = |mode k| of the interface from the volume "
-            "integral of plugins/metrics/interface_mode.cpp (cos and sin parts, so a drift along x does not matter); a0 = the "
+            "integral of plugins/metrics/interface_mode.hpp (cos and sin parts, so a drift along x does not matter); a0 = the "
             "first sample's a. growth_rate n = least-squares fit of ln a(t) = ln A + ln cosh(n t) (the linear solution from "
             "rest; ln cosh, not a straight line, so the start-up is not mistaken for slow growth) over the samples with "
             "t >= t_fit_min up to the first with a > a_fit_max lambda (the linear phase); NaN with fewer than 3 samples. "
@@ -191,46 +211,9 @@ class GrowthRate : public Metric<D> {
     }
   }
   std::vector<double> values() const override {
-    const double n = fit_cosh(ts_, la_);
+    const double n = single_mode::fit_growth_rate(ts_, la_, single_mode::Growth::Cosh);
     const double ne = n2_ > 0 ? std::sqrt(n2_) : 0.0;
     return {n, ne, ne > 0 ? std::abs(n - ne) / ne : NAN, vpf_, ratio_, amax_, n2_};
-  }
-
-  // Least squares of ln a_i = ln A + ln cosh(n t_i) over n >= 0 (ln A eliminated: the mean residual).
-  // A scan of 400 rates up to 50/t_span, then a golden-section refinement around the best.
-  static double fit_cosh(const std::vector<double>& t, const std::vector<double>& la) {
-    const std::size_t m = t.size();
-    if (m < 3) return NAN;
-    const double span = t.back() - t.front();
-    if (!(span > 0)) return NAN;
-    auto lncosh = [](double x) { x = std::abs(x); return x + std::log1p(std::exp(-2 * x)) - std::log(2.0); };
-    auto sse = [&](double n) {
-      double mean = 0;
-      for (std::size_t i = 0; i < m; ++i) mean += la[i] - lncosh(n * t[i]);
-      mean /= static_cast<double>(m);
-      double s = 0;
-      for (std::size_t i = 0; i < m; ++i) {
-        const double r = la[i] - lncosh(n * t[i]) - mean;
-        s += r * r;
-      }
-      return s;
-    };
-    const double hi = 50.0 / std::max(span, t.back());
-    const int K = 400;
-    int best = 0;
-    double sb = sse(0);
-    for (int q = 1; q <= K; ++q) {
-      const double s = sse(hi * q / K);
-      if (s < sb) { sb = s; best = q; }
-    }
-    double lo = hi * std::max(0, best - 1) / K, up = hi * std::min(K, best + 1) / K;
-    const double gr = 0.5 * (std::sqrt(5.0) - 1);
-    double x1 = up - gr * (up - lo), x2 = lo + gr * (up - lo), f1 = sse(x1), f2 = sse(x2);
-    for (int it = 0; it < 60; ++it) {
-      if (f1 < f2) { up = x2; x2 = x1; f2 = f1; x1 = up - gr * (up - lo); f1 = sse(x1); }
-      else { lo = x1; x1 = x2; f1 = f2; x2 = lo + gr * (up - lo); f2 = sse(x2); }
-    }
-    return 0.5 * (lo + up);
   }
 
  private:
