@@ -94,6 +94,30 @@ def run_scene(r, quick, reuse=False):
     return dict(cmd=shown, rc=p.returncode, summary=summary, stderr=p.stderr[-500:])
 
 
+def run_chart(r):
+    """The chart of a run entry's optional "chart" object: series.csv columns of this run and of the earlier runs
+    named in "with", drawn by apps/plot/series_chart.py into docs/img/results_<name>.png."""
+    ch = r.get("chart")
+    if not ch:
+        return []
+    dirs = [os.path.join(OUT, n) for n in ch.get("with", []) + [r["name"]]]
+    dirs = [f"{d}={os.path.basename(d)}" for d in dirs if os.path.exists(os.path.join(d, "series.csv"))]
+    if not dirs:
+        return []
+    png = os.path.join(IMG, f"results_{r['name']}.png")
+    cmd = ["/usr/bin/python3", os.path.join(ROOT, "apps", "plot", "series_chart.py"), png] + dirs + \
+          ["--columns", ",".join(ch["columns"])] + (["--logy"] if ch.get("logy") else []) + \
+          (["--ymin", str(ch["ymin"])] if "ymin" in ch else []) + (["--title", ch["title"]] if ch.get("title") else []) + \
+          (["--ylabel", ch["ylabel"]] if ch.get("ylabel") else [])
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True)
+    except OSError as e:
+        return [f"(chart not made: {e})", ""]
+    if p.returncode != 0 or not os.path.exists(png):
+        return [f"(chart not made: {p.stderr.strip()[-300:]})", ""]
+    return [f"![{r['name']}: {', '.join(ch['columns'])}](img/{os.path.basename(png)})", ""]
+
+
 def fmt(v):
     if v is None:
         return "n/a"
@@ -266,6 +290,7 @@ def main():
                   f"{s['threads']} | {fmt(s.get('momentum_drift_rel'))} | " + " | ".join(fmt(met[k]) for k in keys) + " |", ""]
         if s.get("unstable_reason"):
             lines += [f"Unstable: {s['unstable_reason']}", ""]
+        lines += run_chart(r)
     if not a.no_matrices and not (a.only and not set(a.only) & set(MATRICES)):
         lines += ["## Scheme-comparison matrices", "",
                   "Each matrix is one `meniscus matrix` run: every cell a `meniscus run` of the scene with the cell's overrides "
