@@ -78,20 +78,10 @@ TEST(Prosperetti, StartsAtRestAndTendsToTheInviscidWave) {
 }
 
 json run(const std::string& scene, const std::string& tag, std::vector<std::string> sets, int expect_rc = 0) {
-  RunOptions o;
-  o.scene = meniscus::testing::source_path("scenes/" + scene + ".json");
-  o.out = meniscus::testing::temp_dir() + "/flows_" + tag;
-  o.force = true;
-  o.progress = false;
-  o.verdict = false;
-  sets.push_back("output.vtk=false");
-  o.sets = sets;
-  EXPECT_EQ(run_scene(o), expect_rc) << scene;
-  std::ifstream in(o.out + "/summary.json");
-  return json::parse(in);
+  return meniscus::testing::run_scene_file(scene, "flows_" + tag, std::move(sets), expect_rc);
 }
 
-double metric(const json& s, const char* k) { return s["metrics"][k].get<double>(); }
+double metric(const json& s, const char* k) { return meniscus::testing::summary_metric(s, k); }
 
 json scene_json(const std::string& name) { return read_json_file(meniscus::testing::source_path("scenes/" + name + ".json")); }
 

@@ -1,5 +1,6 @@
 #pragma once
 // Shared helpers for tests that build scenes in memory.
+#include <meniscus/run.hpp>
 #include <meniscus/scene.hpp>
 #include <meniscus/simulation.hpp>
 
@@ -9,8 +10,10 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 namespace meniscus::testing {
 
@@ -25,6 +28,24 @@ inline std::string temp_dir() {
   std::filesystem::create_directories(d);
   return d;
 }
+
+// Runs scenes/SCENE.json (quiet, no VTK snapshots, plus `sets`) into temp_dir()/TAG, expects exit
+// code `expect_rc` and returns its summary.json: the reduced runs of the scene tests.
+inline json run_scene_file(const std::string& scene, const std::string& tag, std::vector<std::string> sets, int expect_rc = 0) {
+  RunOptions o;
+  o.scene = source_path("scenes/" + scene + ".json");
+  o.out = temp_dir() + "/" + tag;
+  o.force = true;
+  o.progress = false;
+  o.verdict = false;
+  sets.push_back("output.vtk=false");
+  o.sets = std::move(sets);
+  EXPECT_EQ(run_scene(o), expect_rc) << scene;
+  std::ifstream in(o.out + "/summary.json");
+  return json::parse(in);
+}
+
+inline double summary_metric(const json& s, const char* k) { return s["metrics"][k].get<double>(); }
 
 // A small periodic 2D box of one fluid with the wcsph scheme; tweak with apply_set-style overrides.
 inline json basic_scene() {

@@ -128,20 +128,10 @@ TEST(KelvinHelmholtz, MetricMeasuresASyntheticGrowingDriftingMode) {
 }
 
 json run(const std::string& tag, std::vector<std::string> sets) {
-  RunOptions o;
-  o.scene = meniscus::testing::source_path("scenes/kelvin_helmholtz.json");
-  o.out = meniscus::testing::temp_dir() + "/khi_" + tag;
-  o.force = true;
-  o.progress = false;
-  o.verdict = false;
-  sets.push_back("output.vtk=false");
-  o.sets = sets;
-  EXPECT_EQ(run_scene(o), 0) << tag;
-  std::ifstream in(o.out + "/summary.json");
-  return json::parse(in);
+  return meniscus::testing::run_scene_file("kelvin_helmholtz", "khi_" + tag, std::move(sets));
 }
 
-double metric(const json& s, const char* k) { return s["metrics"][k].get<double>(); }
+double metric(const json& s, const char* k) { return meniscus::testing::summary_metric(s, k); }
 
 // The scene at dx = 0.02 (50 particles per wavelength, 3000 fluid particles) to tf = 1.3 (the fit ends
 // at a = 0.03 lambda near t = 1.2): the fitted rate within 10% of the inviscid n = k/3 = 2.094 at

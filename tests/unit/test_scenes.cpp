@@ -13,20 +13,10 @@ using namespace meniscus;
 namespace {
 
 json run(const std::string& scene, const std::string& tag, std::vector<std::string> sets) {
-  RunOptions o;
-  o.scene = meniscus::testing::source_path("scenes/" + scene + ".json");
-  o.out = meniscus::testing::temp_dir() + "/scene_" + tag;
-  o.force = true;
-  o.progress = false;
-  o.verdict = false;
-  sets.push_back("output.vtk=false");
-  o.sets = sets;
-  EXPECT_EQ(run_scene(o), 0) << scene;
-  std::ifstream in(o.out + "/summary.json");
-  return json::parse(in);
+  return meniscus::testing::run_scene_file(scene, "scene_" + tag, std::move(sets));
 }
 
-double metric(const json& s, const char* k) { return s["metrics"][k].get<double>(); }
+double metric(const json& s, const char* k) { return meniscus::testing::summary_metric(s, k); }
 
 // Square droplet at dx = 0.02 (4 s): relaxes to a circle; Laplace jump sigma/R_eq within 3%
 // (measured 0.3%), circularity below 0.05 (measured 0.016, from 0.32 at t = 0).
