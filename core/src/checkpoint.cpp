@@ -114,10 +114,7 @@ void read_checkpoint(const std::string& path, Simulation<D>& sim) {
   sim.list_valid = false;
   // The skin the list was built with (adapt_skin may have changed it): x may have moved up to half
   // of it from x_built.
-  if (h.contains("skin") && h.at("skin").is_number() && h.at("skin").get<double>() != sim.skin) {
-    sim.skin = h.at("skin").get<double>();
-    sim.search = std::make_unique<NeighbourSearch<D>>(sim.search_domain, sim.support_radius * (1 + sim.skin));
-  }
+  if (h.contains("skin") && h.at("skin").is_number() && h.at("skin").get<double>() != sim.skin) sim.set_skin(h.at("skin").get<double>());
   if (h.at("x_built").get<bool>()) {
     // Rebuild the very list the run had: built at x_built, refreshed at x.
     std::vector<Vec<D>> xb(n);

@@ -591,7 +591,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
                    "particles stay fixed but take p and rho from the fluid equations", file, S_.scheme_name);
   }
   resolved["walls"] = walls_resolved;
-  S_.search = std::make_unique<NeighbourSearch<D>>(S_.search_domain, radius * (1 + S_.skin));
+  S_.set_skin(S_.skin);
   S_.ordering = std::make_unique<NeighbourSearch<D>>(S_.search_domain, radius * (1 + S_.skin));
   for (double hf : h_factors)
     S_.nl.classes.push_back({S_.h * hf, S_.kernel->support_factor() * S_.h * hf, {}, {}});
@@ -931,10 +931,13 @@ void Simulation<D>::tune_skin() {
       best = s;
     }
   }
-  if (std::abs(best - skin) > 1e-9) {
-    skin = best;
-    search = std::make_unique<NeighbourSearch<D>>(search_domain, support_radius * (1 + skin));
-  }
+  if (std::abs(best - skin) > 1e-9) set_skin(best);
+}
+
+template <int D>
+void Simulation<D>::set_skin(double s) {
+  skin = s;
+  search = std::make_unique<NeighbourSearch<D>>(search_domain, support_radius * (1 + skin));
 }
 
 template <int D>

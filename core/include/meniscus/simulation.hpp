@@ -73,6 +73,8 @@ class Simulation {
   double moved_max = 0;              // largest displacement since the last build
   long evals_since_build = 0, evals_since_reorder = 0, evals_per_reorder = 0;
   void tune_skin();
+  // Sets the skin and the search (cells of the list radius support_radius (1 + skin)) that goes with it.
+  void set_skin(double s);
 
   // Time.
   double t = 0, dt = 0, tf = 0;
