@@ -615,13 +615,16 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
         P("wall", T::Boolean, "the region's particles are fixed wall particles (of its fluid) instead of fluid").def(false),
         P("jitter", T::Number, "random displacement of each lattice point, per axis uniform in +-jitter dx / 2 (a fixed, "
                                "thread-independent sequence); breaks the perfect lattice's symmetry").min(0).max(0.5).def(0.0),
+        P("rho", T::Number, "initial density of the region's particles (mass rho dx^dim; default the fluid's rho0): a drop "
+                            "started at its Laplace pressure dp has rho0 + dp/c0^2 with the isothermal EOS, so no acoustic "
+                            "wave starts from the pressure jump").min(0, true).optional(),
     };
     const json& regions = need_array(top.raw("regions"), file, "/regions", "region objects");
     struct Region {
       std::string shape;
       int phase;
       Vec<D> a, b, d = Vec<D>::Zero();
-      double radius = 0, jitter = 0, amp = 0, kwave = 0;
+      double radius = 0, jitter = 0, amp = 0, kwave = 0, rho = 0;
       bool wall = false;
       Vec<D> vel = Vec<D>::Zero();
       std::unique_ptr<Initializer<D>> init;
@@ -641,6 +644,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
       if (it == S_.phases.names.end())
         throw InputError(file, rptr + "/fluid", "the name of a fluid", "'" + fl + "'", nearest_names(fl, S_.phases.names));
       r.phase = static_cast<int>(it - S_.phases.names.begin());
+      r.rho = rp.raw("rho").is_null() ? S_.phases.rho0[r.phase] : rp.num("rho");
       auto need = [&](const char* k) -> const json& {
         if (rp.raw(k).is_null()) throw InputError(file, rptr + "/" + k, std::string("'") + k + "' for shape " + r.shape, "nothing");
         return rp.raw(k);
@@ -722,6 +726,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
     }
     std::vector<Vec<D>> xs, vs;
     std::vector<int> ph, wl;
+    std::vector<double> rhos;
     for (long lin = 0; lin < total; ++lin) {
       long rem = lin;
       Vec<D> x;
@@ -737,6 +742,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
         vs.push_back(Vec<D>::Zero());
         ph.push_back(wall_phase);
         wl.push_back(1);
+        rhos.push_back(S_.phases.rho0[wall_phase]);
         continue;
       }
       const Region* owner = nullptr;
@@ -768,6 +774,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
       vs.push_back(owner->wall ? Vec<D>::Zero() : v);
       ph.push_back(owner->phase);
       wl.push_back(owner->wall ? 1 : 0);
+      rhos.push_back(owner->rho);
     }
     if (xs.empty()) throw InputError(file, "/regions", "regions that contain lattice points inside the domain", "a scene with zero particles");
     S_.store.resize(static_cast<Index>(xs.size()));
@@ -789,7 +796,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
       x[i] = xs[i];
       v[i] = vs[i];
       phase[i] = ph[i];
-      rho[i] = S_.phases.rho0[ph[i]];
+      rho[i] = rhos[i];
       m[i] = rho[i] * vol;
       id[i] = static_cast<int>(i);
     }
