@@ -286,11 +286,12 @@ class OscillationPeriod : public Metric<D> {
             "0.005 s for T = 0.32 s, and at least 1.5 periods of samples. Weak viscosity damps at ~2 n^2 nu/R^2 (equal "
             "fluids) and lengthens the period by 1/sqrt(1 - zeta^2); keep nu small when judging period_rel_err. "
             "period_viscous = 2 pi/omega and decay_viscous = gamma of the linear viscous normal mode s = -gamma + i omega "
-            "(2D; NaN in 3D), from the fluids' rho0 and nu with no-slip at the interface: the interfacial boundary layer "
-            "lowers omega by O(sqrt(nu/(omega R^2))), 6% at nu = 0.005 for R = 0.2, far more than the 1/sqrt(1 - zeta^2) "
+            "(the cylinder in 2D, the sphere in 3D; NaN with one inviscid fluid), from the fluids' rho0 and nu with no-slip "
+            "at the interface: the interfacial boundary layer lowers omega by O(sqrt(nu/(omega R^2))), 6% at nu = 0.005 "
+            "for R = 0.2 in 2D, 4% at nu = 0.002 in 3D, far more than the 1/sqrt(1 - zeta^2) "
             "estimate; period_viscous_rel_err = |period - period_viscous|/period_viscous is the error of the scheme.",
             "H. Lamb, Hydrodynamics (1932) sec. 275 (2D: omega_n^2 = (n^3 - n) sigma/((rho1 + rho2) R^3)); Morris 2000 "
-            "(Int. J. Numer. Meth. Fluids 33:333) sec. 5.3; Adami, Hu & Adams 2010 (J. Comput. Phys. 229:5011) sec. 4.3",
+            "(Int. J. Numer. Meth. Fluids 33:333) sec. 5.3; A. Prosperetti, J. Mec. 19 (1980) 149 (viscous drop modes); Adami, Hu & Adams 2010 (J. Comput. Phys. 229:5011) sec. 4.3",
             {P("inner", T::Integer, "index of the drop's fluid").min(0).def(1),
              P("outer", T::Integer, "index of the surrounding fluid").min(0).def(0),
              P("R", T::Number, "drop radius for period_exact (default: equivalent radius of N_inner dx^D)").unit("m").min(0, true).optional(),
@@ -313,11 +314,11 @@ class OscillationPeriod : public Metric<D> {
                                : 24 * sigma / ((3 * ri + 2 * ro) * R * R * R);  // Lamb 3D, n = 2
       period_exact_ = w2 > 0 ? 2 * kPi / std::sqrt(w2) : NAN;
       const double nui = c.phases->nu[inner_], nuo = c.phases->nu[outer_];
-      if (D == 2 && w2 > 0 && nui == 0 && nuo == 0) {
+      if (w2 > 0 && nui == 0 && nuo == 0) {
         period_viscous_ = period_exact_;
         decay_viscous_ = 0;
-      } else if (D == 2 && w2 > 0 && nui > 0 && nuo > 0) {  // one inviscid fluid: no no-slip mode (NaN)
-        const auto sv = viscous_drop_mode_2d(2, R, {ri, nui}, {ro, nuo}, sigma);
+      } else if (w2 > 0 && nui > 0 && nuo > 0) {  // one inviscid fluid: no no-slip mode (NaN)
+        const auto sv = D == 2 ? viscous_drop_mode_2d(2, R, {ri, nui}, {ro, nuo}, sigma) : viscous_drop_mode_3d(2, R, {ri, nui}, {ro, nuo}, sigma);
         period_viscous_ = 2 * kPi / sv.imag();
         decay_viscous_ = -sv.real();
       }

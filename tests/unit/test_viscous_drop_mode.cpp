@@ -62,3 +62,57 @@ TEST(ViscousDropMode, OscillatingDropletBenchmarkPeriodIsAboveLamb) {
   EXPECT_GT(-s.real(), 1.0);  // at least the potential-flow damping
   EXPECT_LT(-s.real(), 2.0);
 }
+
+namespace {
+double lamb_omega_3d(int n, double R, double rho_in, double rho_out, double sigma) {
+  return std::sqrt(n * (n - 1.0) * (n + 1.0) * (n + 2.0) * sigma / (R * R * R * ((n + 1) * rho_in + n * rho_out)));  // Lamb sec. 275
+}
+}  // namespace
+
+// Sphere, nu -> 0: Lamb's 3D frequency, approached as sqrt(nu) as in 2D (shift ratio 10 between nu = 1e-3
+// and 1e-5, to 10%), for mode 2 and 3 and unequal densities.
+TEST(ViscousDropMode, SphereInviscidLimitIsLamb3D) {
+  for (int n : {2, 3}) {
+    const double w0 = lamb_omega_3d(n, 0.2, 1, 0.5, 1);
+    const auto s6 = meniscus::viscous_drop_mode_3d(n, 0.2, {1, 1e-6}, {0.5, 1e-6}, 1);
+    EXPECT_NEAR(s6.imag() / w0, 1.0, 2e-3) << n;
+    EXPECT_LT(s6.real(), 0);
+    const double d5 = 1 - meniscus::viscous_drop_mode_3d(n, 0.2, {1, 1e-5}, {0.5, 1e-5}, 1).imag() / w0;
+    const double d3 = 1 - meniscus::viscous_drop_mode_3d(n, 0.2, {1, 1e-3}, {0.5, 1e-3}, 1).imag() / w0;
+    EXPECT_GT(d5, 0) << n;
+    EXPECT_NEAR(d3 / d5, 10.0, 1.0) << n;
+  }
+}
+
+// A free drop (the outer fluid 1e-8 as dense): Lamb's (1932 sec. 355) low-viscosity damping of a drop
+// with a free surface, gamma = (n-1)(2n+1) nu/R^2, with no boundary-layer term (no no-slip partner):
+// within 3% at nu = 1e-4 (the next term is O(nu^1.5)).
+TEST(ViscousDropMode, FreeSphereDampsAtLambsRate) {
+  const double nu = 1e-4, R = 0.2;
+  for (int n : {2, 3}) {
+    const auto s = meniscus::viscous_drop_mode_3d(n, R, {1, nu}, {1e-8, nu}, 1);
+    const double gamma = (n - 1.0) * (2 * n + 1.0) * nu / (R * R);
+    EXPECT_NEAR(-s.real() / gamma, 1.0, 0.03) << n << ": " << s;
+    EXPECT_NEAR(s.imag() / lamb_omega_3d(n, R, 1, 0, 1), 1.0, 1e-3) << n;
+  }
+}
+
+// Large n at fixed k = n/R: the sphere's mode tends to the planar interface wave of Prosperetti's quartic
+// like the cylinder's (second test above, there within 0.2%); the 3D curvature terms fall as 1/n.
+TEST(ViscousDropMode, SphereLargeModeNumberTendsToTheCylinders) {
+  const double k = 10, nu = 0.005;
+  const int n = 80;
+  const auto s3 = meniscus::viscous_drop_mode_3d(n, n / k, {1, nu}, {1, nu}, 1);
+  const auto s2 = viscous_drop_mode_2d(n, n / k, {1, nu}, {1, nu}, 1);
+  EXPECT_LT(std::abs(s3 - s2) / std::abs(s2), 2e-2) << s3 << " vs " << s2;
+}
+
+// The 3D benchmark (oscillating_droplet_3d.json: R = 0.2, rho = 1 both, sigma = 1, nu = 0.002): the
+// period a few per cent above Lamb's 0.2565 (the sqrt(nu) boundary-layer shift, smaller than 2D's 6% at
+// nu = 0.005 by about sqrt(2.5) and the larger omega).
+TEST(ViscousDropMode, Sphere3DBenchmarkPeriodIsAboveLamb) {
+  const auto s = meniscus::viscous_drop_mode_3d(2, 0.2, {1, 0.002}, {1, 0.002}, 1);
+  const double T = 2 * kPi / s.imag(), T0 = 2 * kPi / lamb_omega_3d(2, 0.2, 1, 1, 1);
+  EXPECT_GT(T / T0, 1.01);
+  EXPECT_LT(T / T0, 1.06);
+}
