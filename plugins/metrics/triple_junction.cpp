@@ -105,7 +105,7 @@ class TripleJunction : public Metric<D> {
         const Index j = nl.j[q];
         if (!(nl.r[q] < rmax)) continue;
         const int b = ph[j];
-        const Vec<D> mid = x[i] - 0.5 * nl.rij[q];  // midpoint of the pair (rij = x_i - x_j, minimum image)
+        const Vec<D> mid = x[i] - 0.5 * nl.rij(i, q);  // midpoint of the pair (rij = x_i - x_j, minimum image)
         const P2 m = local(mid);
         if (m.norm() > 0.25 * L + half_width) continue;  // the other interface of a periodic box
         if (a == lens_ && b == upper_) up.push_back(m);
