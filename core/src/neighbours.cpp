@@ -111,15 +111,15 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
     Buf& b = bufs[t];
     b.begin = static_cast<Index>((long long)n * t / tn);
     b.end = static_cast<Index>((long long)n * (t + 1) / tn);
-    b.j.clear(); b.r.clear();
+    // b.j/b.r grow only (never shrink between builds), filled to bw: resizing them per row would
+    // zero-fill the room again and again.
+    Index bw = 0;
     std::array<int, 27> cells;
     std::array<Vec<D>, 27> shifts;
     std::vector<Index> order, tj;
     std::vector<double> tr;
     for (Index i = b.begin; i < b.end; ++i) {
-      const Index before = static_cast<Index>(b.j.size());
-      b.j.push_back(i);
-      if (pair_data) b.r.push_back(0.0);
+      const Index before = bw;
       // Neighbouring cells with the periodic image shift of each, so the inner loop needs no
       // minimum-image branches. Axes with fewer than 3 periodic cells would visit a cell twice:
       // there the cells are deduplicated and the minimum image is taken per pair instead.
@@ -127,6 +127,7 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
       int ncell = 0;
       int total = 1;
       for (int k = 0; k < D; ++k) total *= 3;
+      std::size_t candidates = 0;
       for (int o = 0; o < total; ++o) {
         int rem = o;
         long lin = 0;
@@ -147,37 +148,53 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
         if (small_periodic && std::find(cells.begin(), cells.begin() + ncell, c) != cells.begin() + ncell) continue;
         cells[ncell] = c;
         shifts[ncell++] = shift;
+        candidates += static_cast<std::size_t>(cell_start_[c + 1] - cell_start_[c]);
       }
+      // Room for self plus every candidate, so the candidate loop writes without a capacity check.
+      const std::size_t need = static_cast<std::size_t>(bw) + 1 + candidates;
+      if (b.j.size() < need) b.j.resize(std::max(need, 2 * b.j.size()));
+      if (pair_data && b.r.size() < b.j.size()) b.r.resize(b.j.size());
+      Index* const bj = b.j.data();
+      double* const br = pair_data ? b.r.data() : nullptr;
+      bj[bw] = i;
+      if (pair_data) br[bw] = 0.0;
+      Index w = bw + 1;
       const Vec<D> xi = x[i];
       for (int q = 0; q < ncell; ++q) {
         const int c = cells[q];
-        for (Index s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-          const Vec<D> d = small_periodic ? domain_.separation(xi, sorted_x_[s]) : Vec<D>((xi - sorted_x_[s]) - shifts[q]);
+        const Vec<D> sh = shifts[q];
+        const Index s1 = cell_start_[c + 1];
+        for (Index s = cell_start_[c]; s < s1; ++s) {
+          const Vec<D> d = small_periodic ? domain_.separation(xi, sorted_x_[s]) : Vec<D>((xi - sorted_x_[s]) - sh);
           const double r2 = d.squaredNorm();
-          if (r2 < R2) {
-            const Index jj = cell_items_[s];
-            if (jj == i) continue;
-            b.j.push_back(jj);
-            if (pair_data) b.r.push_back(std::sqrt(r2));
-          }
+          const Index jj = cell_items_[s];
+          // Written always, kept by advancing w (as in select): about a third of the candidates
+          // are inside the radius, a branch there mispredicts often.
+          bj[w] = jj;
+          if (pair_data) br[w] = r2;
+          w += static_cast<Index>((r2 < R2) & (jj != i));
         }
       }
+      if (pair_data)
+        for (Index k = bw + 1; k < w; ++k) br[k] = std::sqrt(br[k]);
       // Rows ordered by neighbour index (self first): the sums then do not depend on the cell
       // grid, so a larger h_factor elsewhere in the scheme leaves other equations bit-identical.
-      const Index cnt = static_cast<Index>(b.j.size()) - before;
+      const Index cnt = w - before;
       if (cnt > 2 && !pair_data) {
-        std::sort(b.j.begin() + before + 1, b.j.end());
+        std::sort(bj + before + 1, bj + w);
       } else if (cnt > 2) {
         order.resize(cnt - 1);
         for (Index q = 0; q < cnt - 1; ++q) order[q] = before + 1 + q;
-        std::sort(order.begin(), order.end(), [&](Index a, Index c) { return b.j[a] < b.j[c]; });
+        std::sort(order.begin(), order.end(), [&](Index a, Index c) { return bj[a] < bj[c]; });
         tj.clear(); tr.clear();
-        for (Index q : order) { tj.push_back(b.j[q]); tr.push_back(b.r[q]); }
-        std::copy(tj.begin(), tj.end(), b.j.begin() + before + 1);
-        std::copy(tr.begin(), tr.end(), b.r.begin() + before + 1);
+        for (Index q : order) { tj.push_back(bj[q]); tr.push_back(br[q]); }
+        std::copy(tj.begin(), tj.end(), bj + before + 1);
+        std::copy(tr.begin(), tr.end(), br + before + 1);
       }
+      bw = w;
       out.offsets[i + 1] = cnt;
     }
+    b.count = bw;
   }
   for (Index i = 0; i < n; ++i) out.offsets[i + 1] += out.offsets[i];
   const std::size_t total = static_cast<std::size_t>(out.offsets[n]);
@@ -188,8 +205,8 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
     const Buf& b = bufs[t];
     if (b.begin >= b.end) continue;
     const std::size_t o = out.offsets[b.begin];
-    std::copy(b.j.begin(), b.j.end(), out.j.begin() + o);
-    if (pair_data) std::copy(b.r.begin(), b.r.end(), out.r.begin() + o);
+    std::copy(b.j.begin(), b.j.begin() + b.count, out.j.begin() + o);
+    if (pair_data) std::copy(b.r.begin(), b.r.begin() + b.count, out.r.begin() + o);
   }
   out.ends.assign(out.offsets.begin() + 1, out.offsets.end());
   out.spans.assign(1, {0, total});

@@ -58,7 +58,9 @@ TEST(MultiphaseCsf, PhaseSigmaDecomposition) {
   EXPECT_NEAR(s3[2], 0.1, 1e-15);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      if (i != j) EXPECT_NEAR(s3[i] + s3[j], t3.sigma_of(i, j), 1e-14);
+      if (i != j) {
+        EXPECT_NEAR(s3[i] + s3[j], t3.sigma_of(i, j), 1e-14);
+      }
   // four fluids built from phase tensions: recovered exactly
   const std::vector<double> want = {0.2, 0.3, 0.4, 0.5};
   std::vector<std::tuple<int, int, double>> pairs;

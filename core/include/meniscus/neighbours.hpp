@@ -90,7 +90,7 @@ class NeighbourSearch {
   struct Buf {
     std::vector<Index> j;
     std::vector<double> r;
-    Index begin = 0, end = 0;
+    Index begin = 0, end = 0, count = 0;
   };
   std::vector<Buf> bufs_;
   std::vector<Vec<D>> sorted_x_;
