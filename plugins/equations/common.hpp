@@ -39,10 +39,6 @@ Vec<D> dimension_vector(const std::vector<double>& g, const std::string& pointer
   return out;
 }
 
-// The smoothing length given at setup (scene h times the equation's h_factor); the stage's h only
-// when setup never ran (hand-built contexts).
-inline double smoothing_length(double setup_h, double stage_h) { return setup_h > 0 ? setup_h : stage_h; }
-
 // What every weakly-compressible equation of state shares: it writes p from rho and the phase's
 // rho0, publishes c_sound = c0 for the health checks, and limits dt acoustically. Subclasses
 // implement run() with their p(rho).

@@ -119,7 +119,4 @@ inline double capillary_dt_limit(const PhaseTable& ph, double h) {
   return 0.25 * std::sqrt(ph.min_rho0() * h * h * h / (2.0 * kPi * s));
 }
 
-// The smoothing length given at setup (scene h times h_factor); the stage's h for hand-built contexts.
-inline double smoothing_length(double setup_h, double stage_h) { return setup_h > 0 ? setup_h : stage_h; }
-
 }  // namespace meniscus::st

@@ -21,6 +21,10 @@ struct SetupContext {
   std::vector<double> gravity;  // scene body force (may be empty)
 };
 
+// The smoothing length an equation works with: the one it saw at setup (SetupContext::h), or the
+// stage's when it was never set up (equations built directly in tests).
+inline double smoothing_length(double setup_h, double stage_h) { return setup_h > 0 ? setup_h : stage_h; }
+
 template <int D>
 struct PairView {
   Index j;
