@@ -282,7 +282,9 @@ class OscillationPeriod : public Metric<D> {
             "inner area N dx^2 (volume N dx^3). period_rel_err = |period - period_exact|/period_exact. amplitude_decay = "
             "-d ln|A|/dt (1/s): least-squares slope of the log of the extremum amplitudes |s| (one per complete half "
             "cycle between crossings, refined by a parabola through 3 samples) against their times; for two extrema "
-            "-ln(A2/A1)/(t2-t1); NaN with fewer than 2. Needs an output cadence (output.every) of at most ~T/40, e.g. "
+            "-ln(A2/A1)/(t2-t1); NaN with fewer than 2. period_extrema = 2 x the mean interval between those extremum "
+            "times (NaN with fewer than 2): unlike the crossings it is not biased by an offset of s, which makes the half "
+            "cycles alternate long and short. Needs an output cadence (output.every) of at most ~T/40, e.g. "
             "0.005 s for T = 0.32 s, and at least 1.5 periods of samples. Weak viscosity damps at ~2 n^2 nu/R^2 (equal "
             "fluids) and lengthens the period by 1/sqrt(1 - zeta^2); keep nu small when judging period_rel_err. "
             "period_viscous = 2 pi/omega and decay_viscous = gamma of the linear viscous normal mode s = -gamma + i omega "
@@ -302,7 +304,7 @@ class OscillationPeriod : public Metric<D> {
   }
   std::vector<std::string> names() const override {
     return {"period", "period_exact", "period_rel_err", "amplitude_decay", "moment_diff", "period_viscous", "period_viscous_rel_err",
-            "decay_viscous"};
+            "decay_viscous", "period_extrema"};
   }
   void sample(const MetricContext<D>& c) override {
     check_phases(*c.phases, inner_, outer_, "oscillation_period");
@@ -346,12 +348,12 @@ class OscillationPeriod : public Metric<D> {
   std::vector<double> values() const override {
     auto r = analyse(ts_, ss_, subtract_mean_);
     return {r.period,  period_exact_,   std::abs(r.period - period_exact_) / period_exact_, r.decay, s_now_,
-            period_viscous_, std::abs(r.period - period_viscous_) / period_viscous_, decay_viscous_};
+            period_viscous_, std::abs(r.period - period_viscous_) / period_viscous_, decay_viscous_, r.period_extrema};
   }
 
   // Zero crossings and extrema of a sampled oscillation (public for reuse in tests through the metric).
   struct Analysis {
-    double period = NAN, decay = NAN;
+    double period = NAN, decay = NAN, period_extrema = NAN;
   };
   static Analysis analyse(const std::vector<double>& t, const std::vector<double>& s0, bool subtract_mean) {
     Analysis a;
@@ -399,6 +401,10 @@ class OscillationPeriod : public Metric<D> {
       }
       if (ab > 0) { te.push_back(tb); la.push_back(std::log(ab)); }
     }
+    // An offset of s (an equilibrium shape that is not quite round, or a mean shift) makes the
+    // half cycles alternate long and short, which biases the crossing period over an odd number of
+    // them; the extremum times do not move with an offset.
+    if (te.size() >= 2) a.period_extrema = 2 * (te.back() - te.front()) / static_cast<double>(te.size() - 1);
     if (te.size() >= 2) {
       const double k = static_cast<double>(te.size());
       double st = 0, sl = 0, stt = 0, stl = 0;

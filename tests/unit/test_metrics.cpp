@@ -214,6 +214,31 @@ TEST(Metrics, OscillationPeriodOfASyntheticSeries) {
   EXPECT_NEAR(r0["amplitude_decay"], gamma, 0.05 * gamma);
 }
 
+// An offset of s (0.2 of the amplitude here) makes the half cycles alternate long and short: over an
+// odd number of them (3 complete ones, crossings of s itself) the crossing period is 4.3% short,
+// while period_extrema (from the extremum times) stays within 0.5%.
+TEST(Metrics, OscillationPeriodFromExtremaIgnoresAnOffset) {
+  auto sim = build<2>(drop_scene(json::array({{{"type", "oscillation_period"}, {"subtract_mean", false}}}), 0.02, 0.2));
+  auto& m = *sim->metrics[0].metric;
+  const Index n = sim->store.size();
+  std::vector<Vec<2>> x0(sim->store.vector("x"), sim->store.vector("x") + n);
+  const double T = 0.3, eps = 0.02;
+  for (int k = 0; k <= 120; ++k) {  // t in [0, 0.6]: two periods
+    const double t = 0.005 * k;
+    const double e = eps * (std::sin(2 * kPi * t / T + 0.3) + 0.2);
+    Vec<2>* x = sim->store.vector("x");
+    for (Index i = 0; i < n; ++i) {
+      const Vec<2> d = x0[i] - Vec<2>(0.5, 0.5);
+      x[i] = Vec<2>(0.5 + (1 + e) * d[0], 0.5 + d[1] / (1 + e));
+    }
+    sim->t = t;
+    m.sample(sim->metric_context());
+  }
+  auto r = row(m);
+  EXPECT_GT(std::abs(r["period"] / T - 1), 0.03);
+  EXPECT_NEAR(r["period_extrema"], T, 0.005 * T);
+}
+
 TEST(Metrics, OscillationPeriodNeedsTwoCrossings) {
   auto sim = build<2>(drop_scene(json::array({{{"type", "oscillation_period"}}}), 0.02, 0.2));
   auto& m = *sim->metrics[0].metric;
