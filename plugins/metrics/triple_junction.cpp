@@ -36,7 +36,7 @@ bool fit_circle(const std::vector<P2>& p, P2& centre, double& radius) {
 }
 
 double angle_deg(const P2& a, const P2& b) {
-  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / kPi;
 }
 
 template <int D>
@@ -72,10 +72,15 @@ class TripleJunction : public Metric<D> {
     if (D != 2 || lens_ >= np || upper_ >= np || lower_ >= np || lens_ == upper_ || lens_ == lower_ || upper_ == lower_)
       throw InputError("", "/metrics", "triple_junction in 2D with three different fluid indices below " + std::to_string(np),
                        std::to_string(lens_) + ", " + std::to_string(upper_) + ", " + std::to_string(lower_));
-    const double su = c.phases->sigma_of(lens_, upper_), sl = c.phases->sigma_of(lens_, lower_), sul = c.phases->sigma_of(upper_, lower_);
-    exact_[0] = std::acos(std::clamp((sul * sul - su * su - sl * sl) / (2 * su * sl), -1.0, 1.0)) * 180 / 3.14159265358979323846;
-    exact_[1] = std::acos(std::clamp((sl * sl - su * su - sul * sul) / (2 * su * sul), -1.0, 1.0)) * 180 / 3.14159265358979323846;
-    exact_[2] = std::acos(std::clamp((su * su - sl * sl - sul * sul) / (2 * sl * sul), -1.0, 1.0)) * 180 / 3.14159265358979323846;
+    if (!std::isfinite(exact_[0])) {
+      const double su = c.phases->sigma_of(lens_, upper_), sl = c.phases->sigma_of(lens_, lower_), sul = c.phases->sigma_of(upper_, lower_);
+      // Neumann's triangle: the angle between the interfaces of tensions s1, s2 faces the third tension,
+      // s_opp^2 = s1^2 + s2^2 + 2 s1 s2 cos(angle)
+      auto neumann = [](double s_opp, double s1, double s2) {
+        return std::acos(std::clamp((s_opp * s_opp - s1 * s1 - s2 * s2) / (2 * s1 * s2), -1.0, 1.0)) * 180 / kPi;
+      };
+      exact_ = {neumann(sul, su, sl), neumann(sl, su, sul), neumann(su, sl, sul)};
+    }
     ang_ = {NAN, NAN, NAN};
     const Vec<D>* x = c.store->vector("x");
     const int* ph = c.store->integer("phase");

@@ -52,7 +52,6 @@ class MultiphaseStress : public Equation<D> {
     np_ = s.phases->size();
     if (np_ > 8) throw InputError("", "/fluids", "at most 8 fluids for multiphase_stress", std::to_string(np_) + " fluids");
     sigma_ = s.phases->sigma;
-    inv_d_ = 1.0 / D;
   }
 
   void run(const StageContext<D>& ctx) override {
@@ -62,7 +61,8 @@ class MultiphaseStress : public Equation<D> {
     for (int k = 0; k < D; ++k) Pi[k] = ctx.vector("Pi_" + std::to_string(k));
     const int np = np_;
     const double* sigma = sigma_.data();
-    const double gmin = eps_h_ / smoothing_length(h_, ctx.h), inv_d = inv_d_;
+    const double gmin = eps_h_ / smoothing_length(h_, ctx.h);
+    constexpr double inv_d = 1.0 / D;
     for_each_particle(ctx.n(), [&](Index i) {
       constexpr int kMaxPhases = 8;
       std::array<Vec<D>, kMaxPhases> G;
@@ -83,7 +83,7 @@ class MultiphaseStress : public Equation<D> {
   }
 
  private:
-  double eps_h_, h_ = 0, inv_d_ = 1.0 / D;
+  double eps_h_, h_ = 0;
   int np_ = 0;
   std::vector<double> sigma_;
 };

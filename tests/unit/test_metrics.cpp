@@ -176,8 +176,16 @@ TEST(Metrics, DropletShapeOfASquare) {
   EXPECT_LT(c, std::sqrt(2.0) - 1 + 1e-9);
 }
 
-// Deforms the drop area-preservingly, x' = c + (1 + e)(x - c), y' = c + (y - c)/(1 + e), so that
-// Ixx - Iyy follows e(t) (to first order).
+// Deforms the drop (centre 0.5, 0.5) area-preservingly from its positions x0, x' = c + (1 + e)(x - c),
+// y' = c + (y - c)/(1 + e), so that Ixx - Iyy follows e (to first order).
+void deform_drop(Simulation<2>& sim, const std::vector<Vec<2>>& x0, double e) {
+  Vec<2>* x = sim.store.vector("x");
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    const Vec<2> d = x0[i] - Vec<2>(0.5, 0.5);
+    x[i] = Vec<2>(0.5 + (1 + e) * d[0], 0.5 + d[1] / (1 + e));
+  }
+}
+
 TEST(Metrics, OscillationPeriodOfASyntheticSeries) {
   auto sim = build<2>(drop_scene(json::array({{{"type", "oscillation_period"}, {"R", 0.2}},
                                               {{"type", "oscillation_period"}, {"subtract_mean", false}}}),
@@ -189,12 +197,7 @@ TEST(Metrics, OscillationPeriodOfASyntheticSeries) {
   const double T = 0.3245, gamma = 2.0, eps = 0.02;
   for (int k = 0; k <= 160; ++k) {
     const double t = 0.005 * k;
-    const double e = eps * std::cos(2 * kPi * t / T) * std::exp(-gamma * t);
-    Vec<2>* x = sim->store.vector("x");
-    for (Index i = 0; i < n; ++i) {
-      const Vec<2> d = x0[i] - Vec<2>(0.5, 0.5);
-      x[i] = Vec<2>(0.5 + (1 + e) * d[0], 0.5 + d[1] / (1 + e));
-    }
+    deform_drop(*sim, x0, eps * std::cos(2 * kPi * t / T) * std::exp(-gamma * t));
     sim->t = t;
     m.sample(sim->metric_context());
     m0.sample(sim->metric_context());
@@ -225,12 +228,7 @@ TEST(Metrics, OscillationPeriodFromExtremaIgnoresAnOffset) {
   const double T = 0.3, eps = 0.02;
   for (int k = 0; k <= 120; ++k) {  // t in [0, 0.6]: two periods
     const double t = 0.005 * k;
-    const double e = eps * (std::sin(2 * kPi * t / T + 0.3) + 0.2);
-    Vec<2>* x = sim->store.vector("x");
-    for (Index i = 0; i < n; ++i) {
-      const Vec<2> d = x0[i] - Vec<2>(0.5, 0.5);
-      x[i] = Vec<2>(0.5 + (1 + e) * d[0], 0.5 + d[1] / (1 + e));
-    }
+    deform_drop(*sim, x0, eps * (std::sin(2 * kPi * t / T + 0.3) + 0.2));
     sim->t = t;
     m.sample(sim->metric_context());
   }
