@@ -18,7 +18,7 @@ template <int D>
 std::size_t NeighbourList<D>::bytes() const {
   std::size_t b = offsets.capacity() * sizeof(Index) + ends.capacity() * sizeof(Index) + j.capacity() * sizeof(Index) +
                   r.capacity() * sizeof(double) + wrap.capacity();
-  for (auto& c : classes) b += (c.w.capacity() + c.f.capacity()) * sizeof(double);
+  for (auto& c : classes) b += (c.w.capacity() + c.f.capacity()) * sizeof(double) + c.ends.capacity() * sizeof(Index);
   return b;
 }
 
@@ -92,10 +92,14 @@ std::array<int, D> NeighbourSearch<D>::cell_of(const Vec<D>& x) const {
 // row's unused room. Near the end of the chunk's room (`limit`, where the next chunk's rows start,
 // written by another thread) the store is masked to exactly the pairs. (A compress straight to
 // memory is slow on some CPUs; masked stores everywhere cost 15% at 1e5 particles.)
-template <int D>
+//
+// Banded: the pairs closer than sqrt(r2_in) go to the row (oj, orr at w), the others inside the
+// radius to the thread's buffer (bj, br at *o, 8 slots of slack), for the caller to append.
+template <int D, bool Banded = false>
 [[gnu::always_inline]] static inline Index select_row_avx512(const Vec<D>* x, const Vec<D>& xi, const Index* vj, Index kb, Index ke, bool wrap_row,
                                       const Domain<D>& dom, double r2_max, Index* oj, double* orr, Index w,
-                                      Index limit) {
+                                      Index limit, double r2_in = 0, Index* bj = nullptr, double* br = nullptr,
+                                      Index* o = nullptr) {
   static_assert(sizeof(Vec<D>) == D * sizeof(double), "positions must be D packed doubles");
   const double* const xb = x[0].data();
   __m512d xiv[D], len[D], half[D], nhalf[D];
@@ -148,7 +152,15 @@ template <int D>
       }
       r2 = q == 0 ? _mm512_mul_pd(d, d) : _mm512_add_pd(r2, _mm512_mul_pd(d, d));
     }
-    const __mmask8 in = _mm512_cmp_pd_mask(r2, r2m, _CMP_LT_OQ) & valid;
+    __mmask8 in = _mm512_cmp_pd_mask(r2, r2m, _CMP_LT_OQ) & valid;
+    if constexpr (Banded) {
+      const __mmask8 inner = _mm512_cmp_pd_mask(r2, _mm512_set1_pd(r2_in), _CMP_LT_OQ) & in;
+      const __mmask8 outer = in & static_cast<__mmask8>(~inner);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(bj + *o), _mm256_maskz_compress_epi32(outer, jj));
+      _mm512_storeu_pd(br + *o, _mm512_sqrt_pd(_mm512_maskz_compress_pd(outer, r2)));
+      *o += static_cast<Index>(__builtin_popcount(outer));
+      in = inner;
+    }
     const unsigned c = static_cast<unsigned>(__builtin_popcount(in));
     const __mmask8 head = static_cast<__mmask8>((1u << c) - 1u);
     const __m256i jin = _mm256_maskz_compress_epi32(in, jj);
@@ -371,6 +383,13 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
 template <int D>
 void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
                                 NeighbourList<D>& out) const {
+  select_impl<false>(x, n, verlet, radius, out, 0, nullptr);
+}
+
+template <int D>
+template <bool Banded>
+void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
+                                     NeighbourList<D>& out, double inner_radius, Index* inner_ends) const {
   // Chunks of rows, each written from the start of its rows' room in the Verlet list: active rows are
   // never longer than their Verlet rows, so a chunk's pairs fit, contiguous, without a prefix sum.
   constexpr Index kChunk = 256;
@@ -384,7 +403,20 @@ void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>
   out.offsets[n] = static_cast<Index>(room);
   set_geometry(x, n, out);
   const double R2 = radius * radius;
+  [[maybe_unused]] const double R2_in = inner_radius * inner_radius;
   const Domain<D> dom = domain_;
+  if constexpr (Banded) {
+    // Each thread's buffer for the outer band of one row: as long as the longest Verlet row.
+    Index longest = 0;
+    for (Index i = 0; i < n; ++i) longest = std::max(longest, verlet.ends[i] - verlet.offsets[i]);
+    const int nt = omp_get_max_threads();
+    if (static_cast<int>(band_bufs_.size()) < nt) band_bufs_.resize(nt);
+    for (auto& bb : band_bufs_)
+      if (bb.j.size() < static_cast<std::size_t>(longest) + 8) {
+        bb.j.resize(static_cast<std::size_t>(longest) + 8);
+        bb.r.resize(static_cast<std::size_t>(longest) + 8);
+      }
+  }
 #pragma omp parallel for schedule(static)
   for (Index c = 0; c < nchunks; ++c) {
     // Local copies: the outlined OpenMP body would otherwise reload the shared pointers after every
@@ -397,6 +429,8 @@ void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>
     double* const orr = out.r.data();
     Index* const ooff = out.offsets.data();
     Index* const oend = out.ends.data();
+    [[maybe_unused]] Index* const bj = Banded ? band_bufs_[omp_get_thread_num()].j.data() : nullptr;
+    [[maybe_unused]] double* const br = Banded ? band_bufs_[omp_get_thread_num()].r.data() : nullptr;
     const double r2_max = R2;
     const Index ib = c * kChunk, ie = std::min(n, ib + kChunk);
     Index w = voff[ib];
@@ -413,8 +447,10 @@ void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>
       // The pairs inside the radius, in Verlet order, r^2 = |x_i - x_j|^2 with the minimum image
       // in rows that may reach one (as NeighbourList::rij recomputes x_i - x_j).
       const bool wrap_row = wrap[i] != 0;
+      [[maybe_unused]] Index o = 0;  // pairs of the outer band, in the buffer
 #ifdef MENISCUS_SELECT_AVX512
-      w = select_row_avx512<D>(x, xi, vj, kb, ke, wrap_row, dom, r2_max, oj, orr, w, limit);
+      if constexpr (Banded) w = select_row_avx512<D, true>(x, xi, vj, kb, ke, wrap_row, dom, r2_max, oj, orr, w, limit, R2_in, bj, br, &o);
+      else w = select_row_avx512<D>(x, xi, vj, kb, ke, wrap_row, dom, r2_max, oj, orr, w, limit);
 #else
       // The Verlet list streams from L3 or memory (the passes between two selects evict it), and
       // waiting on it was a third of the loop: fetch 1 kB ahead.
@@ -429,9 +465,23 @@ void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>
         // Verlet room and is overwritten by the next row or left unused.
         oj[w] = jj;
         orr[w] = r2;  // r once the chunk is done
-        w += r2 < r2_max;
+        if constexpr (Banded) {
+          bj[o] = jj;
+          br[o] = r2;
+          o += r2 < r2_max && !(r2 < R2_in);
+          w += r2 < R2_in;
+        } else {
+          w += r2 < r2_max;
+        }
       }
 #endif
+      if constexpr (Banded) {
+        // The inner band ends here; the outer follows it, each in Verlet order.
+        inner_ends[i] = w;
+        std::copy_n(bj, o, oj + w);
+        std::copy_n(br, o, orr + w);
+        w += o;
+      }
       oend[i] = w;
     }
     // The square roots in one contiguous, vectorised sweep: one per pair in the loop above, each
@@ -442,6 +492,42 @@ void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>
 #endif
     out.spans[c] = {static_cast<std::size_t>(w0), static_cast<std::size_t>(w)};
   }
+}
+
+template <int D>
+void NeighbourSearch<D>::select_classes(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
+                                        NeighbourList<D>& out) const {
+  // The narrowest support below the widest, and whether every class has one of the two.
+  double narrow = kInf, widest = 0;
+  for (const auto& c : out.classes) widest = std::max(widest, c.support);
+  for (const auto& c : out.classes)
+    if (c.support < widest) narrow = std::min(narrow, c.support);
+  if (narrow == kInf) {
+    select(x, n, verlet, radius, out);
+    for (auto& c : out.classes) c.ends.clear();
+    return;
+  }
+  bool two = true;
+  for (const auto& c : out.classes) two = two && (c.support == narrow || c.support == widest);
+  if (!two) {
+    // Three or more supports: a separate pass sorts the rows by band.
+    select(x, n, verlet, radius, out);
+    partition_classes(out);
+    return;
+  }
+  // Two supports: the rows are split while they are selected (no second pass over the pairs).
+  Index* first = nullptr;
+  for (auto& c : out.classes) {
+    if (c.support == narrow) {
+      c.ends.resize(n);
+      if (!first) first = c.ends.data();
+    } else {
+      c.ends.clear();
+    }
+  }
+  select_impl<true>(x, n, verlet, radius, out, narrow, first);
+  for (auto& c : out.classes)
+    if (c.support == narrow && c.ends.data() != first) std::copy_n(first, n, c.ends.data());
 }
 
 static inline std::uint64_t spread_bits(std::uint64_t v, int dims) {
@@ -467,11 +553,131 @@ std::vector<Index> NeighbourSearch<D>::morton_order(const Vec<D>* x, Index n) co
 }
 
 template <int D>
+void partition_classes(NeighbourList<D>& nl) {
+  // The distinct supports narrower than the widest, ascending: band q of a pair is the number of
+  // them its r reaches (band 0: inside the narrowest).
+  double widest = 0;
+  for (const auto& c : nl.classes) widest = std::max(widest, c.support);
+  std::vector<double> bands;
+  for (const auto& c : nl.classes)
+    if (c.support < widest) bands.push_back(c.support);
+  std::sort(bands.begin(), bands.end());
+  bands.erase(std::unique(bands.begin(), bands.end()), bands.end());
+  if (bands.empty()) {
+    for (auto& c : nl.classes) c.ends.clear();
+    return;
+  }
+  const Index n = nl.particles();
+  const int m = static_cast<int>(bands.size());
+  // Band q's row ends go to the first class of that support (copied to any other after).
+  std::vector<Index*> band_ends(m, nullptr);
+  for (auto& c : nl.classes) {
+    if (!(c.support < widest)) {
+      c.ends.clear();
+      continue;
+    }
+    const auto q = std::lower_bound(bands.begin(), bands.end(), c.support) - bands.begin();
+    c.ends.resize(n);
+    if (!band_ends[q]) band_ends[q] = c.ends.data();
+  }
+#pragma omp parallel
+  {
+    // A counting sort of each row by band, stable: the row is copied aside (it fits in L1), its
+    // bands counted, and every pair scattered to the next slot of its band. Rows are disjoint, so
+    // each is reordered by the thread that owns it.
+    std::vector<Index> tj;
+    std::vector<double> tr;
+    std::vector<Index> pos(static_cast<std::size_t>(m) + 1);
+    Index* const jj = nl.j.data();
+    double* const rr = nl.r.data();
+    const Index* const off = nl.offsets.data();
+    const Index* const end = nl.ends.data();
+    const double* const bd = bands.data();
+    if (m == 1) {
+      // Two bands (the common case: one narrower kernel): band 0 compacted in place, band 1 set
+      // aside and appended. Branch-free, with both write cursors in registers (a histogram in
+      // memory serialised every pair on a store-to-load round trip).
+      const double b0 = bd[0];
+      Index* const ends0 = band_ends[0];
+#pragma omp for schedule(static)
+      for (Index i = 0; i < n; ++i) {
+        const Index b = off[i], e = end[i];
+        if (tj.size() < static_cast<std::size_t>(e - b)) {
+          tj.resize(static_cast<std::size_t>(e - b));
+          tr.resize(static_cast<std::size_t>(e - b));
+        }
+        Index* const oj = tj.data();
+        double* const orr = tr.data();
+        Index w = b, o = 0;
+        for (Index k = b; k < e; ++k) {
+          const Index jk = jj[k];
+          const double r = rr[k];
+          const bool in = r < b0;
+          jj[w] = jk;  // w <= k: the pair at w was read already
+          rr[w] = r;
+          oj[o] = jk;
+          orr[o] = r;
+          w += in;
+          o += !in;
+        }
+        ends0[i] = w;
+        std::copy_n(oj, o, jj + w);
+        std::copy_n(orr, o, rr + w);
+      }
+    } else {
+#pragma omp for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      const Index b = off[i], e = end[i], len = e - b;
+      std::fill(pos.begin(), pos.end(), 0);
+      for (Index k = b; k < e; ++k) {
+        int band = 0;
+        for (int q = 0; q < m; ++q) band += rr[k] >= bd[q];
+        ++pos[band];
+      }
+      // pos[q]: the start of band q; band_ends[q][i] its end (= the start of q + 1).
+      Index start = b;
+      for (int q = 0; q <= m; ++q) {
+        const Index c = pos[q];
+        pos[q] = start;
+        start += c;
+        if (q < m) band_ends[q][i] = start;
+      }
+      if (pos[1] == e) continue;  // every pair in band 0: nothing moves
+      tj.assign(jj + b, jj + e);
+      tr.assign(rr + b, rr + e);
+      for (Index t = 0; t < len; ++t) {
+        int band = 0;
+        for (int q = 0; q < m; ++q) band += tr[t] >= bd[q];
+        const Index d = pos[band]++;
+        jj[d] = tj[t];
+        rr[d] = tr[t];
+      }
+    }
+    }
+  }
+  for (auto& c : nl.classes)
+    if (!c.ends.empty()) {
+      const auto q = std::lower_bound(bands.begin(), bands.end(), c.support) - bands.begin();
+      if (band_ends[q] != c.ends.data()) std::copy_n(band_ends[q], n, c.ends.data());
+    }
+}
+
+template <int D>
 void fill_kernel_class(NeighbourList<D>& nl, std::size_t c, const Kernel& kernel) {
   auto& cl = nl.classes[c];
   const std::size_t np = nl.pairs();
   cl.w.resize(np);
   cl.f.resize(np);
+  if (!cl.ends.empty()) {
+    // A narrower class: its band of each row only (one virtual call per row, a few dozen pairs).
+    const Index n = nl.particles();
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      const Index b = nl.offsets[i], e = cl.ends[i];
+      if (e > b) kernel.evaluate(nl.r.data() + b, static_cast<std::size_t>(e - b), cl.h, cl.w.data() + b, cl.f.data() + b);
+    }
+    return;
+  }
   // Over the spans only (a selected list has unused room between them); one virtual call per span.
   const long ns = static_cast<long>(nl.spans.size());
 #pragma omp parallel for schedule(static)
@@ -485,6 +691,8 @@ template struct NeighbourList<2>;
 template struct NeighbourList<3>;
 template class NeighbourSearch<2>;
 template class NeighbourSearch<3>;
+template void partition_classes<2>(NeighbourList<2>&);
+template void partition_classes<3>(NeighbourList<3>&);
 template void fill_kernel_class<2>(NeighbourList<2>&, std::size_t, const Kernel&);
 template void fill_kernel_class<3>(NeighbourList<3>&, std::size_t, const Kernel&);
 

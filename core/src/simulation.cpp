@@ -594,7 +594,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
   S_.set_skin(S_.skin);
   S_.ordering = std::make_unique<NeighbourSearch<D>>(S_.search_domain, radius * (1 + S_.skin));
   for (double hf : h_factors)
-    S_.nl.classes.push_back({S_.h * hf, S_.kernel->support_factor() * S_.h * hf, {}, {}});
+    S_.nl.classes.push_back({S_.h * hf, S_.kernel->support_factor() * S_.h * hf, {}, {}, {}});
   S_.class_used.assign(h_factors.size(), false);
   for (auto& e : S_.equations)
     if (e.eq->uses_neighbours()) S_.class_used[e.cls] = true;
@@ -911,7 +911,8 @@ void Simulation<D>::refresh_neighbours() {
     // Every pass then loops over the pairs inside the support only, not over the skin's, whose
     // kernel values are exactly zero.
     const auto t1 = clock::now();
-    search->select(x, n, verlet, support_radius, nl);
+    // A narrower kernel's passes walk their own band of each row (see partition_classes).
+    search->select_classes(x, n, verlet, support_radius, nl);
     select_s = std::chrono::duration<double>(clock::now() - t1).count();
   }
   ScopedTimer tm(timers["kernel"]);

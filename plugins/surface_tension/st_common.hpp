@@ -96,7 +96,7 @@ void particle_sigma(const StageContext<D>& ctx, std::vector<double>& out) {
     const int pa = phase[i];
     double rmin = support, s = 0.0;
     // sigma_a = sigma(phase_a, phase of the nearest b with phase_b != phase_a)
-    for (Index k = nl.offsets[i]; k < nl.ends[i]; ++k) {
+    for (Index k = nl.offsets[i], ke = nl.end(i, ctx.cls); k < ke; ++k) {
       const Index j = nl.j[k];
       if (phase[j] != pa && nl.r[k] < rmin) {
         rmin = nl.r[k];

@@ -191,11 +191,63 @@ TEST(Core, HFactorAddsAKernelClassServedByTheSameList) {
   EXPECT_DOUBLE_EQ(sim->nl.classes[1].h, 1.5 * sim->h);
   EXPECT_DOUBLE_EQ(sim->support_radius, 3.0 * 1.5 * sim->h);
   EXPECT_DOUBLE_EQ(sim->search->radius(), sim->support_radius * (1 + sim->skin));
-  std::size_t inside_narrow = 0, all = 0;
-  for (Index i = 0; i < sim->nl.particles(); ++i)
-    for (Index k = sim->nl.begin(i); k < sim->nl.end(i); ++k, ++all) inside_narrow += sim->nl.classes[0].w[k] > 0;
-  EXPECT_EQ(all, sim->nl.active_pairs());
-  EXPECT_LT(inside_narrow, all);
+  // Each row holds the narrow class's pairs first (self, then by index), then the rest (by index):
+  // the narrow class walks its own band only, and its w is positive throughout that band.
+  const auto& nl = sim->nl;
+  const double s0 = nl.classes[0].support;
+  std::size_t narrow = 0, all = 0;
+  for (Index i = 0; i < nl.particles(); ++i) {
+    const Index b = nl.begin(i), m = nl.end(i, 0), e = nl.end(i);
+    ASSERT_EQ(nl.end(i, 1), e);
+    ASSERT_EQ(nl.j[b], i);
+    ASSERT_LE(m, e);
+    for (Index k = b; k < m; ++k) {
+      ASSERT_LT(nl.r[k], s0);
+      ASSERT_GT(nl.classes[0].w[k], 0.0);
+      if (k > b + 1) ASSERT_LT(nl.j[k - 1], nl.j[k]);
+    }
+    for (Index k = m; k < e; ++k) {
+      ASSERT_GE(nl.r[k], s0);
+      if (k > m) ASSERT_LT(nl.j[k - 1], nl.j[k]);
+    }
+    narrow += m - b;
+    all += e - b;
+  }
+  EXPECT_EQ(all, nl.active_pairs());
+  EXPECT_LT(narrow, all);
+}
+
+// A wider class in the scheme leaves the narrow kernel's sums bit-identical (its band keeps the order
+// it had) and gives the wide kernel every pair of its support (against a scheme of that h alone).
+TEST(Core, KernelClassBandsKeepEachClassSumsExact) {
+  auto jittered = [](json s, double h_over_dx) {
+    s["h_over_dx"] = h_over_dx;
+    auto sim = build<2>(s);
+    std::mt19937 gen(7);
+    std::uniform_real_distribution<double> u(-0.2, 0.2);
+    Vec<2>* x = sim->store.vector("x");
+    for (Index i = 0; i < sim->store.size(); ++i) x[i] += sim->dx * Vec<2>(u(gen), u(gen));
+    sim->evaluate();
+    const double* rho = sim->store.scalar("rho");
+    return std::vector<double>(rho, rho + sim->store.size());
+  };
+  json one = basic_scene();
+  one["scheme"] = json::parse(R"({"stages": [{"name": "density", "equations": [{"type": "summation_density"}]}]})");
+  json narrow_last = basic_scene();
+  narrow_last["scheme"] = json::parse(R"({"stages": [
+      {"name": "wide", "equations": [{"type": "summation_density", "h_factor": 1.5}]},
+      {"name": "density", "equations": [{"type": "summation_density"}]}]})");
+  json wide_last = basic_scene();
+  wide_last["scheme"] = json::parse(R"({"stages": [
+      {"name": "density", "equations": [{"type": "summation_density"}]},
+      {"name": "wide", "equations": [{"type": "summation_density", "h_factor": 1.5}]}]})");
+  const auto ref = jittered(one, 1.3), narrow = jittered(narrow_last, 1.3);
+  ASSERT_EQ(ref.size(), narrow.size());
+  for (std::size_t i = 0; i < ref.size(); ++i) ASSERT_EQ(ref[i], narrow[i]) << i;
+  // The wide class's band order differs from a list of its own: equal to round-off (1e-13 relative).
+  const auto ref_wide = jittered(one, 1.3 * 1.5), wide = jittered(wide_last, 1.3);
+  ASSERT_EQ(ref_wide.size(), wide.size());
+  for (std::size_t i = 0; i < ref_wide.size(); ++i) ASSERT_NEAR(wide[i], ref_wide[i], 1e-13 * ref_wide[i]) << i;
 }
 
 TEST(Core, SupportRadiusAboveHalfPeriodicBoxIsAnInputError) {

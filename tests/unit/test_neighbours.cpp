@@ -183,6 +183,52 @@ void select_matches_brute_force(std::array<bool, D> periodic, unsigned seed) {
   EXPECT_EQ(nl.active_pairs(), total);
 }
 
+// select_classes splits every row by the supports of the list's classes: the pairs of each band
+// are those of the plain selection in that distance range, in the same order, with the same r (the
+// narrow band of a row is exactly what a selection at the narrow radius gives). Two supports take
+// the split inside the selection, three a separate pass; both must agree with the plain rows.
+template <int D>
+void banded_select_matches_plain(std::array<bool, D> periodic, unsigned seed, std::vector<double> supports) {
+  Domain<D> dom;
+  dom.periodic = periodic;
+  auto x = random_points<D>(dom, D == 2 ? 900 : 1500, seed);
+  const double radius = *std::max_element(supports.begin(), supports.end()), skin = 0.2;
+  NeighbourSearch<D> ns(dom, radius * (1 + skin));
+  NeighbourList<D> verlet, plain, banded;
+  const Index n = static_cast<Index>(x.size());
+  ns.build(x.data(), n, verlet, false);
+  for (double s : supports) banded.classes.push_back({s / 2, s, {}, {}, {}});
+  ns.select(x.data(), n, verlet, radius, plain);
+  ns.select_classes(x.data(), n, verlet, radius, banded);
+  std::vector<double> sorted = supports;
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  for (std::size_t c = 0; c < supports.size(); ++c) EXPECT_EQ(banded.classes[c].ends.empty(), supports[c] == radius) << c;
+  for (Index i = 0; i < n; ++i) {
+    ASSERT_EQ(banded.end(i) - banded.begin(i), plain.end(i) - plain.begin(i)) << i;
+    ASSERT_EQ(banded.j[banded.begin(i)], i) << "self first";
+    // The plain row regrouped band by band (stable), as the banded row must be.
+    std::vector<std::pair<Index, double>> expect;
+    for (std::size_t q = 0; q < sorted.size(); ++q)
+      for (Index k = plain.begin(i); k < plain.end(i); ++k) {
+        const double r = plain.r[k];
+        if (r < sorted[q] && (q == 0 || r >= sorted[q - 1])) expect.emplace_back(plain.j[k], r);
+      }
+    std::vector<std::pair<Index, double>> got;
+    for (Index k = banded.begin(i); k < banded.end(i); ++k) got.emplace_back(banded.j[k], banded.r[k]);
+    ASSERT_EQ(got, expect) << "particle " << i;
+    for (std::size_t c = 0; c < supports.size(); ++c) {
+      Index inside = 0;
+      for (Index k = plain.begin(i); k < plain.end(i); ++k) inside += plain.r[k] < supports[c];
+      ASSERT_EQ(banded.end(i, c) - banded.begin(i), inside) << "particle " << i << " class " << c;
+    }
+  }
+}
+
+TEST(NeighbourSearch, SelectSplitsRowsByKernelSupport2D) { banded_select_matches_plain<2>({true, true}, 31, {0.05, 0.08}); }
+TEST(NeighbourSearch, SelectSplitsRowsByKernelSupport3D) { banded_select_matches_plain<3>({true, false, true}, 32, {0.15, 0.1, 0.15}); }
+TEST(NeighbourSearch, SelectSplitsRowsByThreeKernelSupports) { banded_select_matches_plain<2>({true, false}, 33, {0.08, 0.03, 0.05, 0.03}); }
+
 TEST(NeighbourSearch, SelectFromAVerletListMatchesBruteForce2D) { select_matches_brute_force<2>({true, false}, 21); }
 TEST(NeighbourSearch, SelectFromAVerletListMatchesBruteForce2DFullyPeriodic) { select_matches_brute_force<2>({true, true}, 22); }
 TEST(NeighbourSearch, SelectFromAVerletListMatchesBruteForce3D) { select_matches_brute_force<3>({true, true, false}, 23); }

@@ -11,6 +11,11 @@ namespace meniscus {
 // Row i is [offsets[i], ends[i]); rows are contiguous within each span and spans cover every row
 // (a list from select() leaves unused room between spans). For each smoothing-length class c:
 // w[c][k] = W(r_k, h_c), f[c][k] = (dW/dr)/r so that grad_i W_ij = f * rij.
+// With several classes of different supports, partition_classes() orders each row by support band
+// (the pairs inside the narrowest support first, each band by increasing index) and gives every
+// narrower class its own row ends: a pass of class c walks [offsets[i], end(i, c)) only, and class
+// c's w and f are defined there only. A pass with the narrow kernel then pays for its own pairs, not
+// for those of the widest kernel in the scheme.
 // rij = x_i - x_j (minimum image) is not stored but recomputed from the positions the pairs were
 // found at: a gather of x_j from cache costs less than streaming D doubles per pair through every
 // pass (the passes are memory-bound), and it is bit-identical to what the search computed.
@@ -30,12 +35,14 @@ struct NeighbourList {
   struct Class {
     double h = 0, support = 0;
     std::vector<double> w, f;
+    std::vector<Index> ends;  // size n when narrower than the list (see partition_classes), else empty
   };
   std::vector<Class> classes;
 
   Index particles() const { return offsets.empty() ? 0 : static_cast<Index>(offsets.size() - 1); }
   Index begin(Index i) const { return offsets[i]; }
   Index end(Index i) const { return ends[i]; }
+  Index end(Index i, std::size_t c) const { return classes[c].ends.empty() ? ends[i] : classes[c].ends[i]; }
   std::size_t pairs() const { return j.size(); }  // the room, including unused entries between spans
   std::size_t active_pairs() const {                // the pairs in rows
     std::size_t s = 0;
@@ -70,6 +77,10 @@ class NeighbourSearch {
   // fixed chunks of particles (one span each), so the result does not depend on the thread count.
   void select(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out) const;
 
+  // select() with the rows split by the support bands of out.classes (see partition_classes): the
+  // list radius is the widest support. With two supports the split is done while selecting.
+  void select_classes(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out) const;
+
   // A permutation that sorts particles along the Morton (Z-order) curve of their cells.
   std::vector<Index> morton_order(const Vec<D>* x, Index n) const;
 
@@ -96,10 +107,22 @@ class NeighbourSearch {
     Index begin = 0, end = 0, count = 0;
   };
   std::vector<Buf> bufs_;
+  mutable std::vector<Buf> band_bufs_;  // select_classes: one row's outer band per thread
+  template <bool Banded>
+  void select_impl(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out,
+                   double inner_radius, Index* inner_ends) const;
   std::vector<Vec<D>> sorted_x_;
 };
 
-// Evaluates `kernel` for class `c` over the whole list (parallel, one virtual call per chunk).
+// Orders each row of `nl` (from select()) by the support bands of its classes and sets the row ends
+// of every class narrower than the widest (Class::ends; cleared for the widest). Stable within a
+// band, so a narrow class's pairs keep their order and its sums their round-off; the widest class
+// sees its outer pairs after the inner ones. Nothing to do (and no cost) with one support.
+template <int D>
+void partition_classes(NeighbourList<D>& nl);
+
+// Evaluates `kernel` for class `c` over its pairs (parallel, one virtual call per chunk of the list,
+// or per row for a class narrower than the list).
 template <int D>
 void fill_kernel_class(NeighbourList<D>& nl, std::size_t c, const Kernel& kernel);
 
