@@ -593,38 +593,6 @@ void partition_classes(NeighbourList<D>& nl) {
     const Index* const off = nl.offsets.data();
     const Index* const end = nl.ends.data();
     const double* const bd = bands.data();
-    if (m == 1) {
-      // Two bands (the common case: one narrower kernel): band 0 compacted in place, band 1 set
-      // aside and appended. Branch-free, with both write cursors in registers (a histogram in
-      // memory serialised every pair on a store-to-load round trip).
-      const double b0 = bd[0];
-      Index* const ends0 = band_ends[0];
-#pragma omp for schedule(static)
-      for (Index i = 0; i < n; ++i) {
-        const Index b = off[i], e = end[i];
-        if (tj.size() < static_cast<std::size_t>(e - b)) {
-          tj.resize(static_cast<std::size_t>(e - b));
-          tr.resize(static_cast<std::size_t>(e - b));
-        }
-        Index* const oj = tj.data();
-        double* const orr = tr.data();
-        Index w = b, o = 0;
-        for (Index k = b; k < e; ++k) {
-          const Index jk = jj[k];
-          const double r = rr[k];
-          const bool in = r < b0;
-          jj[w] = jk;  // w <= k: the pair at w was read already
-          rr[w] = r;
-          oj[o] = jk;
-          orr[o] = r;
-          w += in;
-          o += !in;
-        }
-        ends0[i] = w;
-        std::copy_n(oj, o, jj + w);
-        std::copy_n(orr, o, rr + w);
-      }
-    } else {
 #pragma omp for schedule(static)
     for (Index i = 0; i < n; ++i) {
       const Index b = off[i], e = end[i], len = e - b;
@@ -652,7 +620,6 @@ void partition_classes(NeighbourList<D>& nl) {
         jj[d] = tj[t];
         rr[d] = tr[t];
       }
-    }
     }
   }
   for (auto& c : nl.classes)
