@@ -65,6 +65,22 @@ TEST(Checkpoint, RestartIsBitIdentical) {
   EXPECT_EQ(s["steps"], 200);
 }
 
+// A scheme with two kernel widths: the restarted list must be split by support as the running one
+// was (the viscosity over 1.5 h walks the wide rows, everything else the narrow band).
+TEST(Checkpoint, RestartIsBitIdenticalWithTwoKernelWidths) {
+  const std::string wide = "scheme.stages.2.equations.1.h_factor=1.5";
+  ASSERT_EQ(run_scene(options("ckpt2_straight", {wide, "time.max_steps=200"})), 0);
+  ASSERT_EQ(run_scene(options("ckpt2_first", {wide, "time.max_steps=100"})), 0);
+  RunOptions r = options("ckpt2_restarted", {wide, "time.max_steps=200"});
+  r.restart = meniscus::testing::temp_dir() + "/ckpt2_first/checkpoint.bin";
+  r.scene.clear();
+  ASSERT_EQ(run_scene(r), 0);
+  const std::string a = blobs(meniscus::testing::temp_dir() + "/ckpt2_straight/checkpoint.bin");
+  const std::string b = blobs(meniscus::testing::temp_dir() + "/ckpt2_restarted/checkpoint.bin");
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "fields differ after restart";
+}
+
 TEST(Checkpoint, NotACheckpointIsAnInputError) {
   RunOptions r = options("ckpt_bad", {});
   r.restart = meniscus::testing::source_path("README.md");
