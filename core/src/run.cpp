@@ -162,6 +162,7 @@ void prepare_out_dir(const std::string& dir, bool force, const std::string& keep
 
 template <int D>
 int run_impl(const SceneSource& src, const RunOptions& opt) {
+  const auto t_build = std::chrono::steady_clock::now();
   auto sim_ptr = build_simulation<D>(src);
   auto& sim = *sim_ptr;
   const Health health = read_health(src.scene.value("health", json::object()), src.scene_file);
@@ -372,6 +373,10 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
   double next_out = out_every;
   while (next_out <= sim.t + eps_t) next_out += out_every;
   const bool tty = opt.progress && isatty(STDERR_FILENO);
+  // timings_s covers the step loop, the span of loop_s: the set-up (first neighbour build, first
+  // touch of the pair arrays, the initial evaluation and output) is reported apart, as it is not
+  // a cost per step (at 1e6 particles it was 9 of the 20 s a 100-step run spent in neighbours).
+  const std::map<std::string, double> setup_timers = sim.timers;
   auto loop_start = std::chrono::steady_clock::now();
   auto last_progress = loop_start;
   double next_log = sim.t + 0.1 * sim.tf;
@@ -452,8 +457,13 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
     for (std::size_t k = 0; k < names.size() && k < vals.size(); ++k)
       metrics[names[k]] = std::isfinite(vals[k]) ? json(vals[k]) : json(nullptr);
   }
-  json timings = json::object();
-  for (auto& [k, v] : sim.timers) timings[k] = v;
+  json timings = json::object(), setup_timings = json::object();
+  for (auto& [k, v] : sim.timers) {
+    const auto it = setup_timers.find(k);
+    const double before = it == setup_timers.end() ? 0.0 : it->second;
+    timings[k] = v - before;
+    if (before > 0) setup_timings[k] = before;
+  }
   json summary = {
       {"scene", sim.name},
       {"scene_file", sim.scene_file},
@@ -480,6 +490,8 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       {"checkpoint_t", checkpoint_t >= 0 ? json(checkpoint_t) : json(nullptr)},
       {"metrics", metrics},
       {"timings_s", timings},
+      {"setup_s", std::chrono::duration<double>(loop_start - t_build).count()},
+      {"setup_timings_s", setup_timings},
       {"fields", sim.store.names()},
       {"bytes_per_particle", static_cast<double>(sim.bytes()) / n},
       {"git_revision", git_revision()},

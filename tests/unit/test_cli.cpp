@@ -45,6 +45,27 @@ TEST(Cli, RunWritesTheContractFiles) {
   EXPECT_EQ(run_cli("run " + small_tg() + " --out " + out + " --force", &log), 0) << log;
 }
 
+// timings_s is the step loop's (the span of loop_s), the set-up's apart: a share of timings_s over
+// loop_s is then a share of the steps, not inflated by the first build and first touch of the arrays.
+TEST(Cli, TimingsCoverTheStepLoopAndTheSetUpIsApart) {
+  const std::string out = tmp("timings");
+  std::string log;
+  ASSERT_EQ(run_cli("run " + small_tg() + " --out " + out + " --force --set output.vtk=false", &log), 0) << log;
+  json s = json::parse(std::ifstream(out + "/summary.json"));
+  const double loop = s.at("loop_s").get<double>();
+  const json& t = s.at("timings_s");
+  const json& setup = s.at("setup_timings_s");
+  // The set-up evaluated the scheme once (the first neighbour build); the loop re-did it every step.
+  EXPECT_GT(setup.at("neighbours").get<double>(), 0.0);
+  EXPECT_GT(s.at("setup_s").get<double>(), setup.at("neighbours").get<double>());
+  // Inside the loop the evaluation timers nest in `step`, and `step` in loop_s.
+  double inside_step = t.at("neighbours").get<double>() + t.at("kernel").get<double>();
+  for (auto it = t.begin(); it != t.end(); ++it)
+    if (it.key().find('/') != std::string::npos) inside_step += it.value().get<double>();
+  EXPECT_LE(inside_step, t.at("step").get<double>());
+  EXPECT_LE(t.at("step").get<double>(), loop);
+}
+
 TEST(Cli, MalformedJsonGivesLineAndColumn) {
   const std::string p = write("bad.json", "{\n  \"dim\": 2,\n  \"dx\": 0.1,,\n}\n");
   std::string log;
