@@ -406,16 +406,9 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
   [[maybe_unused]] const double R2_in = inner_radius * inner_radius;
   const Domain<D> dom = domain_;
   if constexpr (Banded) {
-    // Each thread's buffer for the outer band of one row: as long as the longest Verlet row.
-    Index longest = 0;
-    for (Index i = 0; i < n; ++i) longest = std::max(longest, verlet.ends[i] - verlet.offsets[i]);
+    // One buffer per thread for the outer band of a row, grown by its thread to the row at hand.
     const int nt = omp_get_max_threads();
     if (static_cast<int>(band_bufs_.size()) < nt) band_bufs_.resize(nt);
-    for (auto& bb : band_bufs_)
-      if (bb.j.size() < static_cast<std::size_t>(longest) + 8) {
-        bb.j.resize(static_cast<std::size_t>(longest) + 8);
-        bb.r.resize(static_cast<std::size_t>(longest) + 8);
-      }
   }
 #pragma omp parallel for schedule(static)
   for (Index c = 0; c < nchunks; ++c) {
@@ -429,8 +422,7 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
     double* const orr = out.r.data();
     Index* const ooff = out.offsets.data();
     Index* const oend = out.ends.data();
-    [[maybe_unused]] Index* const bj = Banded ? band_bufs_[omp_get_thread_num()].j.data() : nullptr;
-    [[maybe_unused]] double* const br = Banded ? band_bufs_[omp_get_thread_num()].r.data() : nullptr;
+    [[maybe_unused]] Buf* const band = Banded ? &band_bufs_[omp_get_thread_num()] : nullptr;
     const double r2_max = R2;
     const Index ib = c * kChunk, ie = std::min(n, ib + kChunk);
     Index w = voff[ib];
@@ -448,6 +440,18 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
       // in rows that may reach one (as NeighbourList::rij recomputes x_i - x_j).
       const bool wrap_row = wrap[i] != 0;
       [[maybe_unused]] Index o = 0;  // pairs of the outer band, in the buffer
+      [[maybe_unused]] Index* bj = nullptr;
+      [[maybe_unused]] double* br = nullptr;
+      if constexpr (Banded) {
+        // Room for every candidate of the row, plus the 8 slots a full-width store may write past.
+        const std::size_t need = static_cast<std::size_t>(ke - kb) + 8;
+        if (band->j.size() < need) {
+          band->j.resize(need);
+          band->r.resize(need);
+        }
+        bj = band->j.data();
+        br = band->r.data();
+      }
 #ifdef MENISCUS_SELECT_AVX512
       if constexpr (Banded) w = select_row_avx512<D, true>(x, xi, vj, kb, ke, wrap_row, dom, r2_max, oj, orr, w, limit, R2_in, bj, br, &o);
       else w = select_row_avx512<D>(x, xi, vj, kb, ke, wrap_row, dom, r2_max, oj, orr, w, limit);
@@ -494,40 +498,59 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
   }
 }
 
+// The distinct supports of nl's classes narrower than the widest, ascending (the band edges). The
+// narrower classes get row ends sized to the list, the widest none; band_ends[q] is the ends array of
+// the first class of band q's support, which the split fills.
+template <int D>
+static std::vector<double> support_bands(NeighbourList<D>& nl, std::vector<Index*>& band_ends) {
+  double widest = 0;
+  for (const auto& c : nl.classes) widest = std::max(widest, c.support);
+  std::vector<double> bands;
+  for (const auto& c : nl.classes)
+    if (c.support < widest) bands.push_back(c.support);
+  std::sort(bands.begin(), bands.end());
+  bands.erase(std::unique(bands.begin(), bands.end()), bands.end());
+  band_ends.assign(bands.size(), nullptr);
+  for (auto& c : nl.classes) {
+    if (!(c.support < widest)) {
+      c.ends.clear();
+      continue;
+    }
+    const auto q = std::lower_bound(bands.begin(), bands.end(), c.support) - bands.begin();
+    c.ends.resize(static_cast<std::size_t>(nl.particles()));
+    if (!band_ends[q]) band_ends[q] = c.ends.data();
+  }
+  return bands;
+}
+
+// Gives every other class of a band's support the row ends the split wrote for the first.
+template <int D>
+static void share_band_ends(NeighbourList<D>& nl, const std::vector<double>& bands, const std::vector<Index*>& band_ends) {
+  for (auto& c : nl.classes)
+    if (!c.ends.empty()) {
+      const auto q = std::lower_bound(bands.begin(), bands.end(), c.support) - bands.begin();
+      if (band_ends[q] != c.ends.data()) std::copy_n(band_ends[q], c.ends.size(), c.ends.data());
+    }
+}
+
+template <int D>
+static void partition_rows(NeighbourList<D>& nl, const std::vector<double>& bands, const std::vector<Index*>& band_ends);
+
 template <int D>
 void NeighbourSearch<D>::select_classes(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
                                         NeighbourList<D>& out) const {
-  // The narrowest support below the widest, and whether every class has one of the two.
-  double narrow = kInf, widest = 0;
-  for (const auto& c : out.classes) widest = std::max(widest, c.support);
-  for (const auto& c : out.classes)
-    if (c.support < widest) narrow = std::min(narrow, c.support);
-  if (narrow == kInf) {
+  out.offsets.resize(n + 1);  // particles() sizes the class ends
+  std::vector<Index*> band_ends;
+  const std::vector<double> bands = support_bands(out, band_ends);
+  if (bands.size() == 1) {
+    // Two supports: the rows are split while they are selected (no second pass over the pairs).
+    select_impl<true>(x, n, verlet, radius, out, bands[0], band_ends[0]);
+  } else {
     select(x, n, verlet, radius, out);
-    for (auto& c : out.classes) c.ends.clear();
-    return;
-  }
-  bool two = true;
-  for (const auto& c : out.classes) two = two && (c.support == narrow || c.support == widest);
-  if (!two) {
     // Three or more supports: a separate pass sorts the rows by band.
-    select(x, n, verlet, radius, out);
-    partition_classes(out);
-    return;
+    if (!bands.empty()) partition_rows(out, bands, band_ends);
   }
-  // Two supports: the rows are split while they are selected (no second pass over the pairs).
-  Index* first = nullptr;
-  for (auto& c : out.classes) {
-    if (c.support == narrow) {
-      c.ends.resize(n);
-      if (!first) first = c.ends.data();
-    } else {
-      c.ends.clear();
-    }
-  }
-  select_impl<true>(x, n, verlet, radius, out, narrow, first);
-  for (auto& c : out.classes)
-    if (c.support == narrow && c.ends.data() != first) std::copy_n(first, n, c.ends.data());
+  share_band_ends(out, bands, band_ends);
 }
 
 static inline std::uint64_t spread_bits(std::uint64_t v, int dims) {
@@ -554,32 +577,17 @@ std::vector<Index> NeighbourSearch<D>::morton_order(const Vec<D>* x, Index n) co
 
 template <int D>
 void partition_classes(NeighbourList<D>& nl) {
-  // The distinct supports narrower than the widest, ascending: band q of a pair is the number of
-  // them its r reaches (band 0: inside the narrowest).
-  double widest = 0;
-  for (const auto& c : nl.classes) widest = std::max(widest, c.support);
-  std::vector<double> bands;
-  for (const auto& c : nl.classes)
-    if (c.support < widest) bands.push_back(c.support);
-  std::sort(bands.begin(), bands.end());
-  bands.erase(std::unique(bands.begin(), bands.end()), bands.end());
-  if (bands.empty()) {
-    for (auto& c : nl.classes) c.ends.clear();
-    return;
-  }
+  std::vector<Index*> band_ends;
+  const std::vector<double> bands = support_bands(nl, band_ends);
+  if (!bands.empty()) partition_rows(nl, bands, band_ends);
+  share_band_ends(nl, bands, band_ends);
+}
+
+// band q of a pair is the number of band edges its r reaches (band 0: inside the narrowest).
+template <int D>
+static void partition_rows(NeighbourList<D>& nl, const std::vector<double>& bands, const std::vector<Index*>& band_ends) {
   const Index n = nl.particles();
   const int m = static_cast<int>(bands.size());
-  // Band q's row ends go to the first class of that support (copied to any other after).
-  std::vector<Index*> band_ends(m, nullptr);
-  for (auto& c : nl.classes) {
-    if (!(c.support < widest)) {
-      c.ends.clear();
-      continue;
-    }
-    const auto q = std::lower_bound(bands.begin(), bands.end(), c.support) - bands.begin();
-    c.ends.resize(n);
-    if (!band_ends[q]) band_ends[q] = c.ends.data();
-  }
 #pragma omp parallel
   {
     // A counting sort of each row by band, stable: the row is copied aside (it fits in L1), its
@@ -622,11 +630,6 @@ void partition_classes(NeighbourList<D>& nl) {
       }
     }
   }
-  for (auto& c : nl.classes)
-    if (!c.ends.empty()) {
-      const auto q = std::lower_bound(bands.begin(), bands.end(), c.support) - bands.begin();
-      if (band_ends[q] != c.ends.data()) std::copy_n(band_ends[q], n, c.ends.data());
-    }
 }
 
 template <int D>

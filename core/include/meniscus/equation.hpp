@@ -39,7 +39,7 @@ template <int D>
 class NeighbourRange {
  public:
   NeighbourRange(const NeighbourList<D>& nl, const typename NeighbourList<D>::Class& c, Index i)
-      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(c.ends.empty() ? nl.ends[i] : c.ends[i]), xi_(nl.x[i]), wrap_(nl.wrap[i] != 0) {}
+      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(nl.end(i, c)), xi_(nl.x[i]), wrap_(nl.wrap[i] != 0) {}
   struct iterator {
     const NeighbourRange* r;
     Index k;

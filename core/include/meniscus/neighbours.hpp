@@ -11,7 +11,7 @@ namespace meniscus {
 // Row i is [offsets[i], ends[i]); rows are contiguous within each span and spans cover every row
 // (a list from select() leaves unused room between spans). For each smoothing-length class c:
 // w[c][k] = W(r_k, h_c), f[c][k] = (dW/dr)/r so that grad_i W_ij = f * rij.
-// With several classes of different supports, partition_classes() orders each row by support band
+// With several classes of different supports, select_classes() orders each row by support band
 // (the pairs inside the narrowest support first, each band by increasing index) and gives every
 // narrower class its own row ends: a pass of class c walks [offsets[i], end(i, c)) only, and class
 // c's w and f are defined there only. A pass with the narrow kernel then pays for its own pairs, not
@@ -42,7 +42,8 @@ struct NeighbourList {
   Index particles() const { return offsets.empty() ? 0 : static_cast<Index>(offsets.size() - 1); }
   Index begin(Index i) const { return offsets[i]; }
   Index end(Index i) const { return ends[i]; }
-  Index end(Index i, std::size_t c) const { return classes[c].ends.empty() ? ends[i] : classes[c].ends[i]; }
+  Index end(Index i, const Class& c) const { return c.ends.empty() ? ends[i] : c.ends[i]; }  // row end for class c
+  Index end(Index i, std::size_t c) const { return end(i, classes[c]); }
   std::size_t pairs() const { return j.size(); }  // the room, including unused entries between spans
   std::size_t active_pairs() const {                // the pairs in rows
     std::size_t s = 0;
