@@ -3,11 +3,13 @@
 their figures with the machine, compiler, thread count and git revision. Nothing in results.md is
 typed by hand.
 
-    python3 scripts/results.py [--quick] [--only NAME ...] [--no-matrices | --matrices-from DIR]
+    python3 scripts/results.py [--quick] [--only NAME ...] [--no-matrices | --matrices-from DIR] [--reuse [--keep]]
 
 Needs a built tree (bash scripts/test.sh or cmake --build build). --quick runs reduced versions.
 The matrices of matrices/ run with `meniscus matrix` (about 30 minutes on 2 cores); --matrices-from
 DIR reads matrix folders DIR/<name> made earlier by the same command instead of running them.
+--reuse --keep --no-matrices --no-bench adds new runs to results.md without repeating the others: a run with no
+summary of its command under runs/results keeps its section of the present file.
 """
 import argparse
 import datetime
@@ -71,14 +73,56 @@ def machine():
                 os=platform.platform(), date=datetime.date.today().isoformat())
 
 
-def run_scene(r, quick, reuse=False):
+def scene_command(r, quick):
+    """The run's output folder, its argv and the command as results.md shows it."""
     out = os.path.join(OUT, r["name"])
     sets = list(r["sets"]) + (r.get("quick_sets", []) if quick else [])
     cmd = [BIN, "run", r["scene"], "--out", os.path.relpath(out, ROOT), "--force", "--no-progress",
            "--threads", str(r["threads"])] + sum([["--set", s] for s in sets], [])
-    shown = "build/bin/meniscus " + " ".join(shlex.quote(c) for c in cmd[1:])
+    return out, cmd, "build/bin/meniscus " + " ".join(shlex.quote(c) for c in cmd[1:])
+
+
+def reusable(r, quick):
+    """runs/results/<name> holds a summary.json made by the same command."""
+    out, _, shown = scene_command(r, quick)
     stamp = os.path.join(out, "command.txt")
-    if reuse and os.path.exists(os.path.join(out, "summary.json")) and os.path.exists(stamp) and open(stamp).read() == shown:
+    return os.path.exists(os.path.join(out, "summary.json")) and os.path.exists(stamp) and open(stamp).read() == shown
+
+
+def previous_sections(path):
+    """The present results.md cut into its run sections ("### name" up to the next heading), its
+    matrices part and its benchmark part (each up to the next "## " heading): what --keep copies."""
+    runs, parts, cur, buf = {}, {}, None, []
+    def flush():
+        if cur:
+            (runs if cur[0] == "run" else parts)[cur[1]] = buf[:]
+    if not os.path.exists(path):
+        return runs, parts
+    for line in open(path).read().split("\n"):
+        if line.startswith("## ") or line.startswith("### "):
+            if line.startswith("### Matrix ") and cur and cur[1] == "matrices":
+                buf.append(line)
+                continue
+            flush()
+            buf = [line]
+            if line.startswith("### "):
+                cur = ("run", line[4:].strip())
+            elif line.startswith("## Scheme-comparison matrices"):
+                cur = ("part", "matrices")
+            elif line.startswith("## Neighbour search build"):
+                cur = ("part", "bench")
+            else:
+                cur = None
+        elif cur:
+            buf.append(line)
+    flush()
+    return runs, parts
+
+
+def run_scene(r, quick, reuse=False):
+    out, cmd, shown = scene_command(r, quick)
+    stamp = os.path.join(out, "command.txt")
+    if reuse and reusable(r, quick):
         return dict(cmd=shown, rc=0, summary=json.load(open(os.path.join(out, "summary.json"))), stderr="")
     # Sleeping (not spinning) OpenMP waits: on a machine shared with other jobs a spinning second
     # thread costs more than it brings.
@@ -254,7 +298,15 @@ def main():
                     help="take runs/results/<name> as it is when it holds a summary.json of the same command (its git "
                          "revision is shown)")
     ap.add_argument("--matrices-from", help="read matrix folders DIR/<name> made earlier instead of running them")
+    ap.add_argument("--keep", action="store_true",
+                    help="with --reuse: a run whose folder runs/results/<name> holds no summary of the same command keeps "
+                         "its section of the present docs/results.md (its own command and git revision) instead of running "
+                         "again; so do the matrices with --no-matrices and the benchmark table with --no-bench")
     a = ap.parse_args()
+    if a.keep and not a.reuse:
+        sys.exit("--keep needs --reuse")
+    kept_runs, kept_parts = previous_sections(os.path.join(ROOT, "docs", "results.md")) if a.keep else ({}, {})
+    kept = []
     if not os.path.exists(BIN):
         sys.exit("build/bin/meniscus not found: build first (bash scripts/test.sh)")
     runs = list(RUNS)
@@ -271,6 +323,16 @@ def main():
     section = None
     for r in runs:
         if not os.path.exists(os.path.join(ROOT, r["scene"])):
+            continue
+        if a.keep and r["name"] in kept_runs and not reusable(r, a.quick):
+            if r["section"] != section:
+                section = r["section"]
+                lines += [f"## {section}", ""]
+            block = kept_runs[r["name"]]
+            while block and not block[-1]:
+                block = block[:-1]
+            lines += block + [""]
+            kept.append(r["name"])
             continue
         res = run_scene(r, a.quick, a.reuse)
         s = res["summary"]
@@ -309,7 +371,13 @@ def main():
                 lines += matrix_section(name, mdir, cmd)
             else:
                 lines += [f"### Matrix `{name}`", "", f"not run: no {mdir}/matrix.json", ""]
-    if not a.no_bench and os.path.exists(BENCH):
+    elif a.keep and "matrices" in kept_parts:
+        lines += kept_parts["matrices"]
+        kept.append("matrices")
+    if a.keep and a.no_bench and "bench" in kept_parts:
+        lines += kept_parts["bench"]
+        kept.append("bench")
+    elif not a.no_bench and os.path.exists(BENCH):
         lines += ["## Neighbour search build (Google Benchmark, one thread)", "",
                   "Command: `OMP_NUM_THREADS=1 build/bin/meniscus_bench --benchmark_filter=NeighbourBuild`", "",
                   "| dim | particles | distribution | neighbours/particle | ns per particle |", "|---|---|---|---|---|"]
@@ -323,6 +391,13 @@ def main():
             lines.append(f"| {dim} | {int(b['particles'])} | {'droplet' if parts[2] == '1' else 'uniform'} | "
                          f"{b['neighbours']:.1f} | {b['ns_per_particle']:.0f} |")
         lines.append("")
+    if kept:
+        fresh = [r["name"] for r in runs if r["name"] not in kept and os.path.exists(os.path.join(ROOT, r["scene"]))]
+        note = (f"- made by this generation: {', '.join(fresh) if fresh else 'none'}; the other {len(kept)} sections are kept from the "
+                f"previous docs/results.md (`--keep`), each with the command and git revision it was made with")
+        lines.insert(lines.index(f"- git revision: {m['rev']}") + 1, note)
+    while lines and not lines[-1]:
+        lines.pop()
     os.makedirs(os.path.join(ROOT, "docs"), exist_ok=True)
     open(os.path.join(ROOT, "docs", "results.md"), "w").write("\n".join(lines) + "\n")
     print("wrote docs/results.md")

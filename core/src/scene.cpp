@@ -271,7 +271,7 @@ const std::vector<ParamSpec>& scheme_keys() {
       P("reference", T::String, "papers the scheme's equations come from").def(""),
       P("plugins", T::Any, "shared libraries with extra plugins").def(json::array()),
       P("integrator", T::Any, "integrator id or {\"type\": id, ...}").def("predictor_corrector"),
-      P("stages", T::Any, "ordered array of {\"name\", \"equations\": [{\"type\": id, \"h_factor\", ...}]}"),
+      P("stages", T::Any, "ordered array of {\"name\", \"equations\": [{\"type\": id, \"h_factor\" or \"h\", ...}]}"),
   };
   return k;
 }
@@ -284,7 +284,10 @@ json json_schema() {
     for (auto* e : reg.entries(kind)) {
       json s = params_schema(e->info.params);
       s["properties"]["type"] = {{"const", e->info.id}};
-      if (kind == PluginKind::Equation) s["properties"]["h_factor"] = {{"type", "number"}, {"exclusiveMinimum", 0}};
+      if (kind == PluginKind::Equation) {
+        s["properties"]["h_factor"] = {{"type", "number"}, {"exclusiveMinimum", 0}};
+        s["properties"]["h"] = {{"type", "number"}, {"exclusiveMinimum", 0}};
+      }
       s["additionalProperties"] = false;
       s["description"] = e->info.doc;
       const std::string key = std::string(to_string(kind)) + ":" + e->info.id;

@@ -323,7 +323,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
   load_libraries(sch.raw("plugins"), sfile, sbase + "/plugins");
 
   std::vector<FieldRef> all_fields(scene_fields().begin(), scene_fields().end());
-  std::vector<double> h_factors;
+  std::vector<double> class_h;  // the distinct smoothing lengths of the equations (kernel classes)
   {
     const json& stages = need_array(sch.raw("stages"), sfile, sbase + "/stages", "stage objects");
     static const std::vector<ParamSpec> stage_keys = {
@@ -344,13 +344,29 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
         auto [id, given] = plugin_ref(eqs[q], sfile, eptr);
         const auto& e = reg.get(PluginKind::Equation, id, sfile, eptr + "/type");
         given = substitute(given, constants, sfile, eptr);
-        Params ep = validate_params(e.info.params, given, sfile, eptr, {"type", "h_factor"});
-        double hf = 1.0;
+        Params ep = validate_params(e.info.params, given, sfile, eptr, {"type", "h_factor", "h"});
+        // The equation's smoothing length: the scene's h times h_factor, or "h" in length units, which
+        // stays put when dx (and with it the scene's h) is refined.
+        double hf = 1.0, h_eq = S_.h;
+        if (ep.has("h_factor") && ep.has("h"))
+          throw InputError(sfile, eptr + "/h", "either \"h_factor\" or \"h\", not both",
+                           "h_factor " + ep.raw("h_factor").dump() + " and h " + ep.raw("h").dump());
         if (ep.has("h_factor")) {
           const json& v = ep.raw("h_factor");
           if (!v.is_number() || !(v.get<double>() > 0))
             throw InputError(sfile, eptr + "/h_factor", "a number > 0 (multiplies the scene's h)", dump_short(v));
           hf = v.get<double>();
+          h_eq = S_.h * hf;
+        }
+        const bool h_given = ep.has("h");
+        if (h_given) {
+          const json& v = ep.raw("h");
+          if (!v.is_number() || !(v.get<double>() > 0))
+            throw InputError(sfile, eptr + "/h", "a number > 0 (the equation's smoothing length, in length units)", dump_short(v));
+          h_eq = v.get<double>();
+          hf = h_eq / S_.h;
+          if (h_eq < S_.dx)
+            spdlog::warn("{}{}: h = {:g} is below dx = {:g}: the equation's kernel holds almost no neighbours", sfile, eptr, h_eq, S_.dx);
         }
         typename Simulation<D>::Eq entry;
         entry.stage = sname;
@@ -358,15 +374,19 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
         entry.label = sname + "/" + id;
         entry.pointer = eptr;
         entry.eq = located(sfile, eptr, "equation '" + id + "'", [&] { return factories<D>(e).equation(ep); });
-        entry.h = S_.h * hf;
-        auto it = std::find(h_factors.begin(), h_factors.end(), hf);
-        entry.cls = static_cast<std::size_t>(it - h_factors.begin());
-        if (it == h_factors.end()) h_factors.push_back(hf);
+        entry.h = h_eq;
+        entry.h_absolute = h_given;
+        auto it = std::find(class_h.begin(), class_h.end(), h_eq);
+        entry.cls = static_cast<std::size_t>(it - class_h.begin());
+        if (it == class_h.end()) class_h.push_back(h_eq);
         entry.use = entry.eq->fields();
         S_.equations.push_back(std::move(entry));
         json rq = ep.values();
         rq["type"] = id;
-        rq["h_factor"] = hf;
+        if (h_given)
+          rq["h"] = h_eq;
+        else
+          rq["h_factor"] = hf;
         reqs.push_back(rq);
       }
       json rs = st.values();
@@ -541,19 +561,20 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
   }
 
   // Neighbour search over every smoothing-length class in use.
-  double hf_max = 1.0;
-  for (double v : h_factors) hf_max = std::max(hf_max, v);
-  if (h_factors.empty()) h_factors.push_back(1.0);
-  const double radius = S_.kernel->support_factor() * S_.h * hf_max;
+  double h_max = S_.h;
+  for (double v : class_h) h_max = std::max(h_max, v);
+  if (class_h.empty()) class_h.push_back(S_.h);
+  const double hf_max = h_max / S_.h;
+  const double radius = S_.kernel->support_factor() * h_max;
   for (int k = 0; k < D; ++k)
     if (S_.domain.periodic[k] && radius > 0.5 * S_.domain.length()[k]) {
-      // Blame the equation whose h_factor makes the support too wide, else the scene's h_over_dx.
+      // Blame the equation whose h_factor (or h) makes the support too wide, else the scene's h_over_dx.
       std::string where_file = file, where = "/h_over_dx";
-      if (hf_max > 1)
+      if (h_max > S_.h)
         for (auto& e : S_.equations)
-          if (e.h == S_.h * hf_max) {
+          if (e.h == h_max) {
             where_file = sfile;
-            where = e.pointer + "/h_factor";
+            where = e.pointer + (e.h_absolute ? "/h" : "/h_factor");
             break;
           }
       throw InputError(where_file, where,
@@ -593,9 +614,8 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
   resolved["walls"] = walls_resolved;
   S_.set_skin(S_.skin);
   S_.ordering = std::make_unique<NeighbourSearch<D>>(S_.search_domain, radius * (1 + S_.skin));
-  for (double hf : h_factors)
-    S_.nl.classes.push_back({S_.h * hf, S_.kernel->support_factor() * S_.h * hf, {}, {}, {}});
-  S_.class_used.assign(h_factors.size(), false);
+  for (double hc : class_h) S_.nl.classes.push_back({hc, S_.kernel->support_factor() * hc, {}, {}, {}});
+  S_.class_used.assign(class_h.size(), false);
   for (auto& e : S_.equations)
     if (e.eq->uses_neighbours()) S_.class_used[e.cls] = true;
 

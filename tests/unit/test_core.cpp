@@ -4,6 +4,7 @@
 #include <meniscus/error.hpp>
 #include <meniscus/registry.hpp>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -248,6 +249,53 @@ TEST(Core, KernelClassBandsKeepEachClassSumsExact) {
   const auto ref_wide = jittered(one, 1.3 * 1.5), wide = jittered(wide_last, 1.3);
   ASSERT_EQ(ref_wide.size(), wide.size());
   for (std::size_t i = 0; i < ref_wide.size(); ++i) ASSERT_NEAR(wide[i], ref_wide[i], 1e-13 * ref_wide[i]) << i;
+}
+
+// "h" gives an equation's smoothing length in length units: it is the class's h at every dx (the
+// scene's h shrinks with dx, an h_factor with it). Given as the number 1.5 x the scene's h, it is the
+// same class as h_factor 1.5, to the bit.
+TEST(Core, EquationHInLengthUnitsStaysFixedWhenDxIsRefined) {
+  auto scheme = [](const std::string& wide) {
+    return json::parse(R"({"stages": [
+        {"name": "density", "equations": [{"type": "summation_density"}]},
+        {"name": "wide", "equations": [{"type": "summation_density", )" + wide + "}]}]}");
+  };
+  json by_factor = basic_scene();
+  by_factor["scheme"] = scheme(R"("h_factor": 1.5)");
+  auto ref = build<2>(by_factor);
+  const double h_wide = ref->nl.classes[1].h;
+  ASSERT_EQ(h_wide, 1.5 * ref->h);
+  json by_length = basic_scene();
+  by_length["scheme"] = scheme(fmt::format(R"("h": {:.17g})", h_wide));
+  auto sim = build<2>(by_length);
+  ASSERT_EQ(sim->nl.classes.size(), 2u);
+  EXPECT_EQ(sim->nl.classes[1].h, h_wide);
+  EXPECT_EQ(sim->equations[1].h, h_wide);
+  EXPECT_EQ(sim->support_radius, ref->support_radius);
+  EXPECT_EQ(sim->resolved["scheme"]["stages"][1]["equations"][0]["h"].get<double>(), h_wide);
+  EXPECT_FALSE(sim->resolved["scheme"]["stages"][1]["equations"][0].contains("h_factor"));
+  ref->evaluate();
+  sim->evaluate();
+  for (Index i = 0; i < sim->store.size(); ++i) ASSERT_EQ(sim->store.scalar("rho")[i], ref->store.scalar("rho")[i]) << i;
+  // Halving dx halves the scene's h; the class keeps h_wide, and its summation density of the uniform
+  // lattice (phase a, rho0 = 1, far from the drop b) is rho0 within 1e-3: the quintic spline's
+  // partition of unity on a lattice of spacing <= h/2 (the finer one, h/dx = 3.9, within 1e-6).
+  for (const char* dx : {"dx=0.05", "dx=0.025"}) {
+    auto f = build<2>(by_length, {dx});
+    ASSERT_EQ(f->nl.classes[1].h, h_wide) << dx;
+    EXPECT_EQ(f->support_radius, 3.0 * h_wide) << dx;
+    f->evaluate();
+    const Vec<2>* x = f->store.vector("x");
+    const double* rho = f->store.scalar("rho");
+    const double tol = f->dx < 0.03 ? 1e-6 : 1e-3;
+    Index far = 0;
+    for (Index i = 0; i < f->store.size(); ++i)
+      if ((x[i] - Vec<2>(0.5, 0.5)).norm() > 0.25 + 3.0 * h_wide + f->dx) {
+        ASSERT_NEAR(rho[i], 1.0, tol) << dx << " particle " << i;
+        ++far;
+      }
+    EXPECT_GT(far, 0) << dx;
+  }
 }
 
 TEST(Core, SupportRadiusAboveHalfPeriodicBoxIsAnInputError) {

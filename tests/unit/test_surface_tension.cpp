@@ -241,6 +241,45 @@ TEST(SurfaceTensionGeometry, CircleNormalsWithTheColourSmoothedOverALargerH) {
   }
 }
 
+// The static drop's curvature, R/dx = 12.5 and 25, on its lattice with every particle moved by up to
+// 0.05 dx (a fixed seed): csf_smooth_curvature smooths kappa over 1.5 h, a width that halves with dx;
+// csf_fixed_width_curvature over h = 0.045, which is 1.5 h at R/dx = 12.5 and stays. The scatter of
+// kappa (RMS of kappa R - 1 over the reliable particles within h of the interface), which drives the
+// spurious currents, falls with dx only at the fixed width: measured 0.343 -> 0.050 against 0.343 ->
+// 0.309 at 1.5 h. Both are exactly the same scheme at R/dx = 12.5. (With 0.2 dx of disorder the fixed
+// width at R/dx = 25 has a bias instead, mean kappa R - 1 = 0.51: it is not asserted here.)
+TEST(SurfaceTensionGeometry, CurvatureNoiseFallsWithResolutionAtAFixedCurvatureWidth) {
+  const double R = 0.25;
+  const meniscus::Vec<2> centre(0.5, 0.5);
+  auto rms = [&](const char* scheme, const char* dx) {
+    auto sim = meniscus::build_simulation<2>(meniscus::load_scene(
+        std::string(MENISCUS_SOURCE_DIR) + "/scenes/static_droplet.json", {std::string("scheme=") + scheme, dx}));
+    std::mt19937 gen(11);
+    std::uniform_real_distribution<double> u(-0.05, 0.05);
+    auto* x = sim->store.vector("x");
+    for (Index i = 0; i < sim->store.size(); ++i) x[i] += sim->dx * meniscus::Vec<2>(u(gen), u(gen));
+    sim->evaluate();
+    const double* N = sim->store.scalar("N");
+    const double* kappa = sim->store.scalar("kappa");
+    double s2 = 0;
+    int n = 0;
+    for (Index i = 0; i < sim->store.size(); ++i) {
+      if (N[i] != 1.0 || std::abs(sim->domain.separation(x[i], centre).norm() - R) > sim->h) continue;
+      s2 += (kappa[i] * R - 1) * (kappa[i] * R - 1);
+      ++n;
+    }
+    EXPECT_GT(n, 200) << scheme << " " << dx;
+    return std::sqrt(s2 / n);
+  };
+  const double tied_12 = rms("csf_smooth_curvature", "dx=0.02"), tied_25 = rms("csf_smooth_curvature", "dx=0.01");
+  const double fixed_12 = rms("csf_fixed_width_curvature", "dx=0.02"), fixed_25 = rms("csf_fixed_width_curvature", "dx=0.01");
+  std::printf("[ RMS of kappa R - 1 ] 1.5 h: %.3f (R/dx 12.5), %.3f (25); h = 0.045: %.3f, %.3f\n", tied_12, tied_25, fixed_12,
+              fixed_25);
+  EXPECT_EQ(tied_12, fixed_12);
+  EXPECT_LT(fixed_25, 0.3 * fixed_12);
+  EXPECT_GT(tied_25, 0.7 * tied_12);
+}
+
 TEST(SurfaceTensionGeometry, CircleWithNumberDensityVolumes) {
   // csf.json with V_b = 1/sum W instead of m_b/rho_b in the smoothed colour, the normal and the curvature.
   json scheme = meniscus::read_json_file(scheme_file("csf"));

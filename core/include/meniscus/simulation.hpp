@@ -22,6 +22,7 @@ class Simulation {
     std::unique_ptr<Equation<D>> eq;
     std::size_t cls = 0;
     double h = 0;
+    bool h_absolute = false;  // h was given in length units ("h"), not as an h_factor
     FieldUse use;
   };
   struct MetricEntry {
