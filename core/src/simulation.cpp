@@ -366,7 +366,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
           h_eq = v.get<double>();
           hf = h_eq / S_.h;
           if (h_eq < S_.dx)
-            spdlog::warn("{}{}: h = {:g} is below dx = {:g}: the equation's kernel holds almost no neighbours", sfile, eptr, h_eq, S_.dx);
+            spdlog::warn("{}: at {}: h = {:g} is below dx = {:g}: the equation's kernel holds almost no neighbours", sfile, eptr, h_eq, S_.dx);
         }
         typename Simulation<D>::Eq entry;
         entry.stage = sname;
