@@ -35,14 +35,18 @@ TEST(Scenes, StaticDropletCsfLaplaceJump) {
 }
 
 // Spurious currents of the static drop to t = 10 (issue 4: spurious_ca < 1e-3 at t = 10). With the
-// curvature over 1.5 h (schemes/csf_smooth_curvature.json) the largest spurious capillary number of the
-// samples in t >= 5 stays below the issue's 1e-3 (measured 5.3e-4); plain csf reaches 1.3e-3 there (its
-// max |v| in t >= 5 is 0.027, docs/results.md), so the bound tells the two apart. About 80 s on one core.
+// curvature over 1.5 h (csf_fixed_width_curvature, at this dx the same scheme as csf_smooth_curvature)
+// the largest spurious capillary number of the samples in t >= 5 stays below the issue's 1e-3
+// (measured 6.3e-4); plain csf reaches 1.3e-3 there (its max |v| in t >= 5 is 0.027, docs/results.md),
+// so the bound tells the two apart. Sampled every 0.02: the jump rings acoustically (period ~0.06),
+// and a coarser cadence aliases its mean (every 0.5 it read 0.15%, every 0.02 2.6%); the bound is
+// the issue's 5% at R/dx = 12.5. About 90 s on one core.
 TEST(Scenes, StaticDropletSpuriousCurrentsStaySmallWithASmoothedCurvature) {
-  json s = run("static_droplet", "spurious", {"scheme=csf_smooth_curvature", "time.tf=10", "output.every=0.5", "output.vtk=false"});
+  json s = run("static_droplet", "spurious",
+               {"scheme=csf_fixed_width_curvature", "time.tf=10", "output.every=0.02", "output.vtk=false"});
   EXPECT_LT(metric(s, "spurious_ca_max_late"), 1e-3);
   EXPECT_LT(metric(s, "spurious_ca"), 1e-3);
-  EXPECT_LT(metric(s, "dp_rel_err"), 0.02);  // measured 0.15%
+  EXPECT_LT(metric(s, "dp_rel_err"), 0.05);  // measured 2.6%
 }
 
 // The reference's interface study: with the curvature over 1.5 h the uniform translation keeps its
