@@ -306,7 +306,7 @@ def main():
     if a.keep and not a.reuse:
         sys.exit("--keep needs --reuse")
     kept_runs, kept_parts = previous_sections(os.path.join(ROOT, "docs", "results.md")) if a.keep else ({}, {})
-    kept = []
+    kept, fresh = [], []
     if not os.path.exists(BIN):
         sys.exit("build/bin/meniscus not found: build first (bash scripts/test.sh)")
     runs = list(RUNS)
@@ -324,21 +324,19 @@ def main():
     for r in runs:
         if not os.path.exists(os.path.join(ROOT, r["scene"])):
             continue
+        if r["section"] != section:
+            section = r["section"]
+            lines += [f"## {section}", ""]
         if a.keep and r["name"] in kept_runs and not reusable(r, a.quick):
-            if r["section"] != section:
-                section = r["section"]
-                lines += [f"## {section}", ""]
             block = kept_runs[r["name"]]
             while block and not block[-1]:
                 block = block[:-1]
             lines += block + [""]
             kept.append(r["name"])
             continue
+        fresh.append(r["name"])
         res = run_scene(r, a.quick, a.reuse)
         s = res["summary"]
-        if r["section"] != section:
-            section = r["section"]
-            lines += [f"## {section}", ""]
         lines += [f"### {r['name']}", "", f"Target: {r['target']}.", "",
                   f"Command: `{res['cmd']}`" + (f" (git revision {s.get('git_revision')})" if s.get("git_revision") else ""), ""]
         if not s:
@@ -392,7 +390,6 @@ def main():
                          f"{b['neighbours']:.1f} | {b['ns_per_particle']:.0f} |")
         lines.append("")
     if kept:
-        fresh = [r["name"] for r in runs if r["name"] not in kept and os.path.exists(os.path.join(ROOT, r["scene"]))]
         note = (f"- made by this generation: {', '.join(fresh) if fresh else 'none'}; the other {len(kept)} sections are kept from the "
                 f"previous docs/results.md (`--keep`), each with the command and git revision it was made with")
         lines.insert(lines.index(f"- git revision: {m['rev']}") + 1, note)

@@ -364,7 +364,6 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
           if (!v.is_number() || !(v.get<double>() > 0))
             throw InputError(sfile, eptr + "/h", "a number > 0 (the equation's smoothing length, in length units)", dump_short(v));
           h_eq = v.get<double>();
-          hf = h_eq / S_.h;
           if (h_eq < S_.dx)
             spdlog::warn("{}: at {}: h = {:g} is below dx = {:g}: the equation's kernel holds almost no neighbours", sfile, eptr, h_eq, S_.dx);
         }

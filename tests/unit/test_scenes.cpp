@@ -40,7 +40,7 @@ TEST(Scenes, StaticDropletCsfLaplaceJump) {
 // (measured 6.3e-4); plain csf reaches 1.3e-3 there (its max |v| in t >= 5 is 0.027, docs/results.md),
 // so the bound tells the two apart. Sampled every 0.02: the jump rings acoustically (period ~0.06),
 // and a coarser cadence aliases its mean (every 0.5 it read 0.15%, every 0.02 2.6%); the bound is
-// the 5% at R/dx = 12.5. About 90 s on one core.
+// the 5% at R/dx = 12.5. 270 s on one core on 2026-12-17 (a slow day for this machine).
 TEST(Scenes, StaticDropletSpuriousCurrentsStaySmallWithASmoothedCurvature) {
   json s = run("static_droplet", "spurious",
                {"scheme=csf_fixed_width_curvature", "time.tf=10", "output.every=0.02", "output.vtk=false"});
