@@ -94,6 +94,10 @@ struct Totals {
   Index worst = -1;
 };
 
+// Sums over fixed blocks of particles, each summed in order, then the blocks in order: parallel,
+// yet the same round-off whatever the thread count (a scene of one block sums exactly as a
+// serial loop). Run after every step, so a serial loop here was the step loop's largest part
+// that did not speed up with threads.
 template <int D>
 Totals<D> totals(const Simulation<D>& sim) {
   const auto& st = sim.store;
@@ -101,19 +105,42 @@ Totals<D> totals(const Simulation<D>& sim) {
   const Vec<D>* x = st.vector("x");
   const double* m = st.scalar("m");
   const double* rho = st.scalar("rho");
+  const Index n = st.size();
+  constexpr Index kBlock = 4096;
+  const Index nb = (n + kBlock - 1) / kBlock;
+  struct Part {
+    double ke = 0, mass = 0, vmax2 = 0;
+    Vec<D> momentum = Vec<D>::Zero();
+    Index worst = -1, bad = -1;
+  };
+  std::vector<Part> parts(static_cast<std::size_t>(nb));
+#pragma omp parallel for schedule(static) if (nb > 1)
+  for (Index b = 0; b < nb; ++b) {
+    Part& q = parts[static_cast<std::size_t>(b)];
+    for (Index i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i) {
+      const double v2 = v[i].squaredNorm();
+      if (!std::isfinite(v2) || !std::isfinite(x[i].squaredNorm()) || !std::isfinite(rho[i])) {
+        q.bad = i;
+        break;
+      }
+      q.ke += 0.5 * m[i] * v2;
+      q.momentum += m[i] * v[i];
+      q.mass += m[i];
+      if (v2 > q.vmax2) { q.vmax2 = v2; q.worst = i; }
+    }
+  }
   Totals<D> t;
   double vmax2 = 0;
-  for (Index i = 0; i < st.size(); ++i) {
-    const double v2 = v[i].squaredNorm();
-    if (!std::isfinite(v2) || !std::isfinite(x[i].squaredNorm()) || !std::isfinite(rho[i])) {
+  for (const Part& q : parts) {
+    if (q.bad >= 0) {  // the first non-finite particle, as a serial scan would stop at
       t.finite = false;
-      t.worst = i;
+      t.worst = q.bad;
       break;
     }
-    t.ke += 0.5 * m[i] * v2;
-    t.momentum += m[i] * v[i];
-    t.mass += m[i];
-    if (v2 > vmax2) { vmax2 = v2; t.worst = i; }
+    t.ke += q.ke;
+    t.momentum += q.momentum;
+    t.mass += q.mass;
+    if (q.vmax2 > vmax2) { vmax2 = q.vmax2; t.worst = q.worst; }
   }
   t.max_speed = std::sqrt(vmax2);
   return t;

@@ -984,9 +984,16 @@ void Simulation<D>::evaluate() {
   refresh_neighbours();
   const Index n = store.size();
   for (auto& f : accumulated) {
-    if (f.kind == FieldKind::Scalar) std::fill_n(store.scalar(f.name), n, 0.0);
-    else if (f.kind == FieldKind::Vector) std::fill_n(store.vector(f.name), n, Vec<D>::Zero());
-    else std::fill_n(store.integer(f.name), n, 0);
+    if (f.kind == FieldKind::Scalar) {
+      double* a = store.scalar(f.name);
+      for_each_particle(n, [&](Index i) { a[i] = 0.0; });
+    } else if (f.kind == FieldKind::Vector) {
+      Vec<D>* a = store.vector(f.name);
+      for_each_particle(n, [&](Index i) { a[i].setZero(); });
+    } else {
+      int* a = store.integer(f.name);
+      for_each_particle(n, [&](Index i) { a[i] = 0; });
+    }
   }
   for (auto& e : equations) {
     ScopedTimer tm(timers[e.label]);

@@ -28,8 +28,15 @@ template <int D>
 void save(Simulation<D>& sim, const IntegratedPair& p, const std::string& suffix) {
   auto& st = sim.store;
   const Index n = st.size();
-  if (p.kind == FieldKind::Vector) std::copy_n(st.vector(p.state), n, st.vector(p.state + suffix));
-  else std::copy_n(st.scalar(p.state), n, st.scalar(p.state + suffix));
+  if (p.kind == FieldKind::Vector) {
+    const Vec<D>* y = st.vector(p.state);
+    Vec<D>* y0 = st.vector(p.state + suffix);
+    for_each_particle(n, [&](Index i) { y0[i] = y[i]; });
+  } else {
+    const double* y = st.scalar(p.state);
+    double* y0 = st.scalar(p.state + suffix);
+    for_each_particle(n, [&](Index i) { y0[i] = y[i]; });
+  }
 }
 
 }  // namespace meniscus::integrate

@@ -72,11 +72,16 @@ TEST(Scenes, RegionDensityStartsADropAtItsLaplacePressure) {
   EXPECT_GT(metric(s0, "dp_rel_err"), 0.30);
 }
 
-// Density ratio 1000 with the number-density volumes of adami_2010: stable (a short run).
+// Density ratio 1000 with the number-density volumes of adami_2010, started at its Laplace pressure,
+// to t = 0.2 (12200 steps of 2500 particles, 15-35 s): stable, and the jump averaged over t in
+// [0.1, 0.2] within 15% of sigma/R (measured +8.2%; +9.1% over [0.2, 1] in the full scene; a
+// surface tension 20% off moves it by 20%). The start still rings a little (+-0.5 about the mean), so
+// the average covers 0.1 s, about three breathing periods.
 TEST(Scenes, DensityRatioDropletRunsStably) {
-  json s = run("density_ratio_droplet", "ratio", {"time.tf=0.05"});
+  json s = run("density_ratio_droplet", "ratio", {"time.tf=0.2", "metrics.0.t_average=0.1"});
   EXPECT_EQ(s["status"], "completed");
-  EXPECT_LT(metric(s, "max_speed"), 1.0);
+  EXPECT_LT(metric(s, "dp_rel_err"), 0.15);
+  EXPECT_LT(metric(s, "max_speed"), 0.5);
 }
 
 // The oscillating droplet started in its linear mode (drop_mode, U = 0.5) at dx = 0.02 (R/dx = 10,
