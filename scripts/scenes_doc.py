@@ -47,7 +47,10 @@ def main():
     for path in sorted(glob.glob(os.path.join(ROOT, "scenes", "*.json"))):
         name = os.path.splitext(os.path.basename(path))[0]
         if a.only and name not in a.only:
-            lines += old_sections.get(name, [f"## {name}", "", "(not generated yet)", ""])
+            kept = old_sections.get(name, [f"## {name}", "", "(not generated yet)"])
+            while kept and not kept[-1]:  # the last section carries the file's trailing newline
+                kept = kept[:-1]
+            lines += kept + [""]
             continue
         scene = json.load(open(path))
         run = os.path.join(ROOT, "runs", "scenes", name)
@@ -76,6 +79,8 @@ def main():
                       f"{s['wall_s']:.1f} s.", ""]
         except Exception as e:  # a failed run still gets its text
             lines += [f"(no pictures: {e})", ""]
+    while lines and not lines[-1]:
+        lines.pop()
     open(os.path.join(ROOT, "docs", "scenes.md"), "w").write("\n".join(lines) + "\n")
     print("wrote docs/scenes.md")
 
