@@ -25,6 +25,10 @@ add_compile_options(-Wall -Wextra -Wno-unknown-pragmas)
 # Nothing reads errno after a math call: without it sqrt is one instruction (and vectorises)
 # instead of a test and a possible library call per pair. Results are unchanged (IEEE sqrt).
 add_compile_options(-fno-math-errno)
+# Nothing reads the floating-point exception flags either: without it GCC will not evaluate both sides
+# of a select (q < 1 ? a : b, inside ? w : 0) and leaves the kernels' batch loops scalar and branchy.
+# Values are unchanged: it allows no reassociation or contraction, only computing what may be unused.
+add_compile_options(-fno-trapping-math)
 if(MENISCUS_NATIVE AND NOT MENISCUS_SANITIZE)
   add_compile_options(-march=native)
 endif()
