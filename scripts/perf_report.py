@@ -75,8 +75,19 @@ def machine():
     cxx_version = sh(f"{shlex.quote(comp)} --version").splitlines()[:1] if comp != "unknown" else []
     rev = sh(f"git -C {shlex.quote(ROOT)} rev-parse --short=12 HEAD").strip()
     dirty = sh(f"git -C {shlex.quote(ROOT)} status --porcelain --untracked-files=no").strip()
+    # The CPU's generation and vector width: the same "AMD EPYC" has come with and without AVX-512
+    # on different days, and the step's cost moves with it.
+    flags = field("Flags").split()
+    simd = "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "no AVX2"
+    # The project's own options (CMakeLists.txt add_compile_options at top level, e.g. -fno-trapping-math).
+    try:
+        lists = open(os.path.join(ROOT, "CMakeLists.txt")).read().splitlines()
+    except OSError:
+        lists = []
+    project_opts = " ".join(l[len("add_compile_options("):l.rindex(")")] for l in lists if l.startswith("add_compile_options(") and ")" in l)
     return dict(
-        cpu=field("Model name"), cpus=field("CPU(s)"), threads_per_core=field("Thread(s) per core"),
+        cpu=f"{field('Model name')} (family {field('CPU family')}, model {field('Model')}, {simd})", cpus=field("CPU(s)"),
+        threads_per_core=field("Thread(s) per core"), project_opts=project_opts or "none",
         mem=sh("free -g | awk '/^Mem:/ {print $2}'").strip() + " GiB",
         os=sh("uname -srm").strip(),
         cxx=comp, cxx_version=cxx_version[0] if cxx_version else "unknown",
@@ -569,7 +580,8 @@ def main():
          f"- machine: {m['cpu']}, {m['cpus']} logical CPUs ({m['threads_per_core']} thread(s) per core), {m['mem']}; {m['os']}",
          f"- compiler: `{m['cxx']}` ({m['cxx_version']}); CMAKE_BUILD_TYPE={m['build_type']}, "
          f"CMAKE_CXX_FLAGS_RELEASE=`{m['flags_release']}`, CMAKE_CXX_FLAGS=`{m['flags'] or '(empty)'}`, "
-         f"MENISCUS_NATIVE={m['native']}" + (" (-march=native)" if m["native"] == "ON" else ""),
+         f"MENISCUS_NATIVE={m['native']}" + (" (-march=native)" if m["native"] == "ON" else "") +
+         f"; project options `{m['project_opts']}`",
          f"- git revision of the source tree (HEAD; summary.json's `git_revision` reads the same file at run time): {m['rev']}",
          "- binaries measured, by build time: " + (", ".join(f"{k} {v}" for k, v in m.get("binaries", {}).items()) or "unknown"),
          f"- load average (1 / 5 / 15 min) at start: {load_str(la_start)}; at end: {load_str(la_end)}",
