@@ -86,6 +86,13 @@ std::vector<Index> mixed_particles(const Simulation<D>& sim, double share) {
   return out;
 }
 
+// The state the health check calls non-finite: totals() stops at the first such particle and the
+// check then lists all of them, so both must use this one test.
+template <int D>
+bool finite_state(double v2, const Vec<D>& x, double rho) {
+  return std::isfinite(v2) && std::isfinite(x.squaredNorm()) && std::isfinite(rho);
+}
+
 template <int D>
 struct Totals {
   double ke = 0, max_speed = 0, mass = 0;
@@ -119,7 +126,7 @@ Totals<D> totals(const Simulation<D>& sim) {
     Part& q = parts[static_cast<std::size_t>(b)];
     for (Index i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i) {
       const double v2 = v[i].squaredNorm();
-      if (!std::isfinite(v2) || !std::isfinite(x[i].squaredNorm()) || !std::isfinite(rho[i])) {
+      if (!finite_state(v2, x[i], rho[i])) {
         q.bad = i;
         break;
       }
@@ -290,7 +297,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       const Vec<D>* x = sim.store.vector("x");
       const double* rho = sim.store.scalar("rho");
       for (Index i = 0; i < np; ++i)
-        if (!std::isfinite(v[i].squaredNorm()) || !std::isfinite(x[i].squaredNorm()) || !std::isfinite(rho[i])) tr.offenders.push_back(i);
+        if (!finite_state(v[i].squaredNorm(), x[i], rho[i])) tr.offenders.push_back(i);
       tr.criterion = "non_finite";
       tr.reason = fmt::format("non_finite: {} particles (first: {}) have a NaN or infinite position, velocity or density",
                               tr.offenders.size(), tot.worst);
