@@ -11,6 +11,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <type_traits>
 
 namespace meniscus {
 
@@ -459,25 +460,49 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
       // The Verlet list streams from L3 or memory (the passes between two selects evict it), and
       // waiting on it was a third of the loop: fetch 1 kB ahead.
       for (Index k = kb; k < ke; k += 16) __builtin_prefetch(vj + k + 256);
-      for (Index k = kb; k < ke; ++k) {
-        const Index jj = vj[k];
-        const Vec<D> d = wrap_row ? dom.separation(xi, x[jj]) : Vec<D>(xi - x[jj]);
-        double r2 = d[0] * d[0];
-        for (int q = 1; q < D; ++q) r2 += d[q] * d[q];
-        // Written always, kept by advancing w: no branch to mispredict on a disordered particle
-        // set (twice as fast there as a branch); the slot past a row's last pair lies in its
-        // Verlet room and is overwritten by the next row or left unused.
-        oj[w] = jj;
-        orr[w] = r2;  // r once the chunk is done
-        if constexpr (Banded) {
-          bj[o] = jj;
-          br[o] = r2;
-          o += r2 < r2_max && !(r2 < R2_in);
-          w += r2 < R2_in;
-        } else {
-          w += r2 < r2_max;
+      // Two loops, with and without the minimum image, and the positions read as plain doubles:
+      // a branch on wrap_row inside the loop made GCC spill d to the stack and reload it per
+      // candidate.
+      auto candidates = [&](auto wrapped) {
+        constexpr bool kWrap = decltype(wrapped)::value;
+        const double* const xb = x[0].data();
+        double xiq[D], Lq[D], hq[D];
+        bool pq[D];
+        for (int q = 0; q < D; ++q) {
+          xiq[q] = xi[q];
+          Lq[q] = dom.hi[q] - dom.lo[q];
+          hq[q] = 0.5 * Lq[q];
+          pq[q] = dom.periodic[q];
         }
-      }
+        for (Index k = kb; k < ke; ++k) {
+          const Index jj = vj[k];
+          const double* const xj = xb + static_cast<std::ptrdiff_t>(D) * jj;
+          double r2 = 0;
+          for (int q = 0; q < D; ++q) {
+            double d = xiq[q] - xj[q];
+            if constexpr (kWrap) {
+              // Domain::separation's minimum image.
+              if (pq[q]) d = d > hq[q] ? d - Lq[q] : (d < -hq[q] ? d + Lq[q] : d);
+            }
+            r2 = q == 0 ? d * d : r2 + d * d;
+          }
+          // Written always, kept by advancing w: no branch to mispredict on a disordered particle
+          // set (twice as fast there as a branch); the slot past a row's last pair lies in its
+          // Verlet room and is overwritten by the next row or left unused.
+          oj[w] = jj;
+          orr[w] = r2;  // r once the chunk is done
+          if constexpr (Banded) {
+            bj[o] = jj;
+            br[o] = r2;
+            o += r2 < r2_max && !(r2 < R2_in);
+            w += r2 < R2_in;
+          } else {
+            w += r2 < r2_max;
+          }
+        }
+      };
+      if (wrap_row) candidates(std::true_type{});
+      else candidates(std::false_type{});
 #endif
       if constexpr (Banded) {
         // The inner band ends here; the outer follows it, each in Verlet order.
