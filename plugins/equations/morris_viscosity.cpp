@@ -4,6 +4,7 @@
 #include <meniscus/registry.hpp>
 
 #include <string>
+#include <vector>
 
 namespace meniscus::basic {
 namespace {
@@ -51,15 +52,22 @@ class MorrisViscosity : public Equation<D> {
     const double* nu = ctx.phases->nu.data();
     Vec<D>* acc = ctx.vector("acc");
     const double eh2 = eps_ * h * h;
-    for_each_particle(ctx.n(), [&](Index i) {
+    // nu of each particle's phase, looked up once per particle: the pair loop then gathers one value
+    // instead of a phase and a table entry that depends on it. (Not mu = rho nu: the pair loop's
+    // mu_a + rho_b nu_b is one fused multiply-add, and a stored product would round it twice.)
+    const Index n = ctx.n();
+    nu_.resize(static_cast<std::size_t>(n));
+    double* const nu_of = nu_.data();
+    for_each_particle(n, [&](Index i) { nu_of[i] = nu[phase[i]]; });
+    for_each_particle(n, [&](Index i) {
       const Vec<D> vi = v[i];
-      const double ri = rho[i], mui = ri * nu[phase[i]];
+      const double ri = rho[i], mui = ri * nu_of[i];
       Vec<D> a = Vec<D>::Zero();
       // acc_a = sum_b m_b (mu_a + mu_b) v_ab/(rho_a rho_b) (x_ab . grad_a W_ab)/(x_ab^2 + eps h^2),
       // x_ab . grad_a W_ab = f r^2 (Morris, Fox & Zhu 1997 eq. 30; reference doc "Forces: Viscous")
       for (const auto q : ctx.neighbours(i)) {
         const double rj = rho[q.j], r2 = q.r * q.r;
-        const double c = m[q.j] * (mui + rj * nu[phase[q.j]]) * q.f * r2 / (ri * rj * (r2 + eh2));
+        const double c = m[q.j] * (mui + rj * nu_of[q.j]) * q.f * r2 / (ri * rj * (r2 + eh2));
         a += c * (vi - v[q.j]);
       }
       acc[i] += a;
@@ -77,6 +85,7 @@ class MorrisViscosity : public Equation<D> {
   double eps_;
   std::string vel_;
   double h_ = 0;
+  std::vector<double> nu_;  // nu per particle, rebuilt every run
 };
 
 }  // namespace

@@ -46,10 +46,11 @@ inline void add_volume_reads(FieldUse& u, bool number) {
   }
 }
 
+// m_b / rho_b, divided once per particle before the pair loops (the same quotient, so the same bits),
+// not once per pair: the loops then gather one value and do no division.
 struct MassVolume {
-  const double* m;
-  const double* rho;
-  double operator[](Index b) const { return m[b] / rho[b]; }
+  const double* v;
+  double operator[](Index b) const { return v[b]; }
 };
 struct NumberVolume {
   const double* V;
@@ -60,8 +61,20 @@ struct NumberVolume {
 // pair loops inside body carry no branch on it.
 template <int D, class F>
 void with_volumes(const StageContext<D>& ctx, bool number, F&& body) {
-  if (number) body(NumberVolume{ctx.scalar("V")});
-  else body(MassVolume{ctx.scalar("m"), ctx.scalar("rho")});
+  if (number) {
+    body(NumberVolume{ctx.scalar("V")});
+    return;
+  }
+  // A scratch per calling thread (runs of different simulations may share a process), kept between
+  // calls so that it is allocated once.
+  thread_local std::vector<double> volume;
+  const double* m = ctx.scalar("m");
+  const double* rho = ctx.scalar("rho");
+  const Index n = ctx.n();
+  volume.resize(static_cast<std::size_t>(n));
+  double* const v = volume.data();
+  for_each_particle(n, [&](Index b) { v[b] = m[b] / rho[b]; });
+  body(MassVolume{v});
 }
 
 // ---- colour jump and surface tension coefficient -----------------------------------------------
