@@ -4,15 +4,17 @@ overhead and thread scaling of Meniscus and compares each figure with the target
 printing the machine, compiler, flags, thread count, git revision and load average with them.
 Nothing in performance.md is typed by hand.
 
-    /usr/bin/python3 scripts/perf_report.py [--quick | --full] [--no-bench] [--no-runs]
+    /usr/bin/python3 scripts/perf_report.py [--quick | --full] [--no-bench] [--no-runs] [--repeat N]
 
 Needs a Release build (build/bin/meniscus, build/bin/meniscus_bench) and Debian's matplotlib for
 the charts (apt-get install -y python3-matplotlib; without it the tables are still written).
 The PySPH comparison is the JSON written by `bash bench/compare_pysph.sh` (build/compare_pysph.json);
 run that first to include it. The default report takes about 10-15 minutes on 2 cores; --quick
 is a smoke test of the script (small sizes, minutes, figures not meaningful); --full adds the
-Google Benchmark cases at 1e6 particles, in 3D, and the droplet-shaped neighbour builds. The raw
-figures go to build/perf_report.json; --from-json FILE rewrites the report from them without measuring.
+Google Benchmark cases at 1e6 particles, in 3D, and the droplet-shaped neighbour builds; --repeat N
+runs each `meniscus run` scaling configuration N times, interleaved, and keeps the fastest (a shared
+machine's speed wanders by 10-20% over minutes; every run is listed). The raw figures go to
+build/perf_report.json; --from-json FILE rewrites the report from them without measuring.
 """
 import argparse
 import datetime
@@ -306,21 +308,40 @@ def measure(a):
         # Long enough that the Verlet rebuilds (about one in 20 steps here, besides the reorders) are
         # amortised as in a run, not only the start-up transient: 50 steps at 1e5 held no rebuild.
         sizes = [(0.02, 100), (0.01, 100)] if a.quick else [(0.01, 1000), (0.00316, 400), (0.001, 100)]
+        # --repeat N: every configuration of a size N times, the configurations interleaved (so a slow
+        # spell of a shared machine does not fall on one of them only); the fastest run is kept and
+        # every run's figure is reported beside it.
+        repeat = max(1, a.repeat)
         for dx, ns in sizes:
+            runs = {}
+            for k in range(repeat):
+                for threads, policy in CONFIGS:
+                    if (threads, policy) in runs and runs[(threads, policy)] is None:
+                        continue  # skipped at k = 0
+                    prev = [r for r in scal if r["threads"] == threads and r["policy"] == policy and r["s"].get("us_per_particle_step")]
+                    one = [r for r in scal if r["threads"] == 1 and prev and r["dx"] == prev[-1]["dx"]]
+                    if k == 0 and dx <= 0.001 and threads == 2 and policy is None and prev and one and \
+                            prev[-1]["s"]["us_per_particle_step"] > 2 * one[0]["s"]["us_per_particle_step"]:
+                        skipped.append(f"N = 1e6, 2 threads, OMP_WAIT_POLICY unset: skipped, because at N = {prev[-1]['s']['particles']} "
+                                       f"it was {prev[-1]['s']['us_per_particle_step'] / one[0]['s']['us_per_particle_step']:.1f}x slower than "
+                                       f"one thread (the run would take ~{ns * 1e6 * prev[-1]['s']['us_per_particle_step'] / 1e6 / 60:.0f} min)")
+                        runs[(threads, policy)] = None
+                        continue
+                    log(f"scaling: static droplet csf h=1.3dx dx={dx} {ns} steps {cfg_label(threads, policy)}" +
+                        (f", run {k + 1} of {repeat}" if repeat > 1 else ""))
+                    s = run("scenes/static_droplet.json", TARGET + [f"dx={dx}", f"time.max_steps={ns}"] + NO_OUTPUT, threads, tmp,
+                            f"scal_{dx}_{threads}_{policy}_{k}", policy)
+                    runs.setdefault((threads, policy), []).append(s)
             for threads, policy in CONFIGS:
-                prev = [r for r in scal if r["threads"] == threads and r["policy"] == policy and r["s"].get("us_per_particle_step")]
-                one = [r for r in scal if r["threads"] == 1 and prev and r["dx"] == prev[-1]["dx"]]
-                if dx <= 0.001 and threads == 2 and policy is None and prev and one and \
-                        prev[-1]["s"]["us_per_particle_step"] > 2 * one[0]["s"]["us_per_particle_step"]:
-                    skipped.append(f"N = 1e6, 2 threads, OMP_WAIT_POLICY unset: skipped, because at N = {prev[-1]['s']['particles']} "
-                                   f"it was {prev[-1]['s']['us_per_particle_step'] / one[0]['s']['us_per_particle_step']:.1f}x slower than "
-                                   f"one thread (the run would take ~{ns * 1e6 * prev[-1]['s']['us_per_particle_step'] / 1e6 / 60:.0f} min)")
+                got = runs.get((threads, policy))
+                if not got:
                     continue
-                log(f"scaling: static droplet csf h=1.3dx dx={dx} {ns} steps {cfg_label(threads, policy)}")
-                s = run("scenes/static_droplet.json", TARGET + [f"dx={dx}", f"time.max_steps={ns}"] + NO_OUTPUT, threads, tmp,
-                        f"scal_{dx}_{threads}_{policy}", policy)
+                timed = [q for q in got if q.get("us_per_particle_step")]
+                s = min(timed, key=lambda q: q["us_per_particle_step"]) if timed else got[0]
+                s["_all_us"] = [q.get("us_per_particle_step") for q in got]
                 scal.append(dict(dx=dx, threads=threads, policy=policy, s=s))
-                loads.append((f"scaling run N={s.get('particles')} {cfg_label(threads, policy)}", *s["_load"]))
+                for q in got:
+                    loads.append((f"scaling run N={q.get('particles')} {cfg_label(threads, policy)}", *q["_load"]))
 
         # Profile of the target case (perf, if installed): where a step goes, by function.
         if shutil.which("perf"):
@@ -349,7 +370,7 @@ def measure(a):
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every)
+    return dict(quick=a.quick, full=a.full, repeat=max(1, a.repeat), m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every)
 
 
 def main():
@@ -361,6 +382,8 @@ def main():
     ap.add_argument("--keep", action="store_true", help="keep the run folders (printed)")
     ap.add_argument("--from-json", metavar="FILE", help="write the report from the raw figures of an earlier run "
                     "(build/perf_report.json) instead of measuring")
+    ap.add_argument("--repeat", type=int, default=1, metavar="N", help="run each scaling configuration N times, interleaved, "
+                    "and report the fastest (every run's figure is shown beside it)")
     a = ap.parse_args()
     for b in (BIN, BENCH):
         if not os.path.exists(b):
@@ -393,6 +416,14 @@ def main():
     # ================================================================ figures
     targets = []  # (target, figure, verdict, note)
 
+    def best_of(rows):
+        """'fastest of N runs each ...' when the scaling runs were repeated, else ''."""
+        n = max((len(r["s"].get("_all_us") or []) for r in rows), default=0)
+        return f"fastest of {n} interleaved runs each (every run in the scaling table)" if n > 1 else ""
+
+    def notes(*parts):
+        return "; ".join(p for p in parts if p)
+
     # 1. us per particle-step, target case, one thread.
     sc1 = [r for r in scal if r["threads"] == 1 and r["s"].get("status") == "completed"]
     if sc1:
@@ -400,7 +431,7 @@ def main():
         fig = ", ".join(f"{r['s']['us_per_particle_step']:.3g} (N={r['s']['particles']})" for r in sc1)
         la = max(max(r["s"]["_load"][0][0], r["s"]["_load"][1][0]) for r in sc1)
         targets.append((f"<= {T_US:g} us per particle-step, CSF static droplet, quintic, h = 1.3 dx, one thread (`meniscus run`)",
-                        fig, verdict(worst <= T_US), f"load {la:.2f}" + (" (loaded: inflated)" if la > HEAVY else "")))
+                        fig, verdict(worst <= T_US), notes(f"load {la:.2f}" + (" (loaded: inflated)" if la > HEAVY else ""), best_of(sc1))))
     b1 = [b for b in steps_b if b["scheme"] == "csf" and b["threads"] == 1 and b["dim"] == 2]
     if b1:
         cpu_est = [b["us"] * b["cpu_over_real"] for b in b1 if b["cpu_over_real"]]
@@ -422,7 +453,8 @@ def main():
             targets.append((f">= {T_SPEEDUP:g}x with 2 threads over 1 at N >= 1e5 (`meniscus run`, target case, "
                             f"{'OMP_WAIT_POLICY=' + policy if policy else 'OMP_WAIT_POLICY unset'})",
                             ", ".join(f"{v:.2f}x (N={n})" for n, v in sp_big), verdict(min(v for _, v in sp_big) >= T_SPEEDUP),
-                            "2 threads on a 2-core machine shared with other jobs" if la_start[0] > HEAVY or la_end[0] > HEAVY else ""))
+                            notes("2 threads on a 2-core machine shared with other jobs" if la_start[0] > HEAVY or la_end[0] > HEAVY else "",
+                                  best_of([r for r in scal if r["policy"] == policy or r["threads"] == 1]))))
     bsp = {}
     for b in steps_b:
         if b["dim"] == 2 and b["particles"] >= 99000:
@@ -574,7 +606,8 @@ def main():
 
     # ================================================================ document
     L = ["# Performance", "",
-         "Generated by `/usr/bin/python3 scripts/perf_report.py`" + (" --quick" if a.quick else "") + (" --full" if a.full else "") +
+         "Generated by `/usr/bin/python3 scripts/perf_report.py" + (" --quick" if a.quick else "") + (" --full" if a.full else "") +
+         (f" --repeat {raw['repeat']}" if raw.get("repeat", 1) > 1 else "") + "`" +
          " — do not edit by hand. The PySPH section comes from `bash bench/compare_pysph.sh` (build/compare_pysph.json).", "",
          f"- date: {m['date']} ({minutes:.1f} minutes of measurements)",
          f"- machine: {m['cpu']}, {m['cpus']} logical CPUs ({m['threads_per_core']} thread(s) per core), {m['mem']}; {m['os']}",
@@ -602,16 +635,20 @@ def main():
         L += ["## Scaling: the target case with `meniscus run`", "",
               "CSF on `scenes/static_droplet.json`, quintic spline, h = 1.3 dx, no output files; `us_per_particle_step` of "
               "summary.json (loop wall time / (particles x steps)). Step counts are multiples of the Morton-reorder cadence "
-              "(50), so the reorder steps are amortised as in a long run.", "",
+              "(50), so the reorder steps are amortised as in a long run." +
+              (f" Each configuration ran {max(len(r['s'].get('_all_us') or [None]) for r in scal)} times, the configurations of a size "
+               "interleaved; the row is the fastest run (the one whose loop s, RSS, load and speedup are shown), and 'every run' "
+               "lists them all, in order." if any(len(r["s"].get("_all_us") or []) > 1 for r in scal) else ""), "",
               "OMP_WAIT_POLICY unset is libgomp's default (spin for a while, then sleep); `passive` makes waiting threads sleep "
               "at once, which matters when the cores are shared with other jobs.", "",
-              "| particles | threads | OMP_WAIT_POLICY | steps | loop s | us/particle-step | speedup over 1 thread | peak RSS MB | load before / after | command |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              "| particles | threads | OMP_WAIT_POLICY | steps | loop s | us/particle-step | every run, us | speedup over 1 thread | peak RSS MB | load before / after | command |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in scal:
             s = r["s"]
             one = next((q["s"] for q in scal if q["dx"] == r["dx"] and q["threads"] == 1), None)
             spd = one["us_per_particle_step"] / s["us_per_particle_step"] if r["threads"] == 2 and one and s.get("us_per_particle_step") else None
-            L.append(f"| {s.get('particles')} | {r['threads']} | {r['policy'] or 'unset'} | {s.get('steps')} | {fmt(s.get('loop_s'))} | {fmt(s.get('us_per_particle_step'))} | "
+            every = " / ".join(fmt(u) if u else "failed" for u in (s.get("_all_us") or [s.get("us_per_particle_step")]))
+            L.append(f"| {s.get('particles')} | {r['threads']} | {r['policy'] or 'unset'} | {s.get('steps')} | {fmt(s.get('loop_s'))} | {fmt(s.get('us_per_particle_step'))} | {every} | "
                      f"{fmt(spd) + 'x' if spd else ''} | {s['_rss_bytes'] / 1e6:.0f} | {s['_load'][0][0]:.2f} / {s['_load'][1][0]:.2f} | `{s['_cmd']}` |")
         L += [""] + [f"- {x}" for x in skipped] + ([""] if skipped else [])
     if charts:
