@@ -466,12 +466,11 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
       auto candidates = [&](auto wrapped) {
         constexpr bool kWrap = decltype(wrapped)::value;
         const double* const xb = x[0].data();
-        double xiq[D], Lq[D], hq[D];
+        double xiq[D], Lq[D];
         bool pq[D];
         for (int q = 0; q < D; ++q) {
           xiq[q] = xi[q];
           Lq[q] = dom.hi[q] - dom.lo[q];
-          hq[q] = 0.5 * Lq[q];
           pq[q] = dom.periodic[q];
         }
         for (Index k = kb; k < ke; ++k) {
@@ -481,8 +480,7 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
           for (int q = 0; q < D; ++q) {
             double d = xiq[q] - xj[q];
             if constexpr (kWrap) {
-              // Domain::separation's minimum image.
-              if (pq[q]) d = d > hq[q] ? d - Lq[q] : (d < -hq[q] ? d + Lq[q] : d);
+              if (pq[q]) d = Domain<D>::nearest_image(d, Lq[q]);
             }
             r2 = q == 0 ? d * d : r2 + d * d;
           }

@@ -27,12 +27,14 @@ struct Domain {
   // inside [lo, hi), so a single conditional shift suffices.
   Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
     Vec<D> d = a - b;
-    for (int k = 0; k < D; ++k) {
-      if (!periodic[k]) continue;
-      const double L = hi[k] - lo[k];
-      if (d[k] > 0.5 * L) d[k] -= L;
-      else if (d[k] < -0.5 * L) d[k] += L;
-    }
+    for (int k = 0; k < D; ++k)
+      if (periodic[k]) d[k] = nearest_image(d[k], hi[k] - lo[k]);
+    return d;
+  }
+  // One component of a separation wrapped on a periodic axis of length L.
+  static double nearest_image(double d, double L) {
+    if (d > 0.5 * L) return d - L;
+    if (d < -0.5 * L) return d + L;
     return d;
   }
 
