@@ -224,6 +224,7 @@ def stage_group(stage):
 
 def measure(a):
     """Runs every measurement; returns the raw figures (also saved as build/perf_report.json)."""
+    repeat = max(1, a.repeat)  # scaling runs per configuration (--repeat)
     m = machine()
     la_start = loadavg()
     t_start = time.time()
@@ -311,31 +312,26 @@ def measure(a):
         # --repeat N: every configuration of a size N times, the configurations interleaved (so a slow
         # spell of a shared machine does not fall on one of them only); the fastest run is kept and
         # every run's figure is reported beside it.
-        repeat = max(1, a.repeat)
         for dx, ns in sizes:
-            runs = {}
+            configs = []
+            for threads, policy in CONFIGS:
+                prev = [r for r in scal if r["threads"] == threads and r["policy"] == policy and r["s"].get("us_per_particle_step")]
+                one = [r for r in scal if r["threads"] == 1 and prev and r["dx"] == prev[-1]["dx"]]
+                if dx <= 0.001 and threads == 2 and policy is None and prev and one and \
+                        prev[-1]["s"]["us_per_particle_step"] > 2 * one[0]["s"]["us_per_particle_step"]:
+                    skipped.append(f"N = 1e6, 2 threads, OMP_WAIT_POLICY unset: skipped, because at N = {prev[-1]['s']['particles']} "
+                                   f"it was {prev[-1]['s']['us_per_particle_step'] / one[0]['s']['us_per_particle_step']:.1f}x slower than "
+                                   f"one thread (the run would take ~{ns * 1e6 * prev[-1]['s']['us_per_particle_step'] / 1e6 / 60:.0f} min)")
+                    continue
+                configs.append((threads, policy))
+            runs = {c: [] for c in configs}
             for k in range(repeat):
-                for threads, policy in CONFIGS:
-                    if (threads, policy) in runs and runs[(threads, policy)] is None:
-                        continue  # skipped at k = 0
-                    prev = [r for r in scal if r["threads"] == threads and r["policy"] == policy and r["s"].get("us_per_particle_step")]
-                    one = [r for r in scal if r["threads"] == 1 and prev and r["dx"] == prev[-1]["dx"]]
-                    if k == 0 and dx <= 0.001 and threads == 2 and policy is None and prev and one and \
-                            prev[-1]["s"]["us_per_particle_step"] > 2 * one[0]["s"]["us_per_particle_step"]:
-                        skipped.append(f"N = 1e6, 2 threads, OMP_WAIT_POLICY unset: skipped, because at N = {prev[-1]['s']['particles']} "
-                                       f"it was {prev[-1]['s']['us_per_particle_step'] / one[0]['s']['us_per_particle_step']:.1f}x slower than "
-                                       f"one thread (the run would take ~{ns * 1e6 * prev[-1]['s']['us_per_particle_step'] / 1e6 / 60:.0f} min)")
-                        runs[(threads, policy)] = None
-                        continue
+                for threads, policy in configs:
                     log(f"scaling: static droplet csf h=1.3dx dx={dx} {ns} steps {cfg_label(threads, policy)}" +
                         (f", run {k + 1} of {repeat}" if repeat > 1 else ""))
-                    s = run("scenes/static_droplet.json", TARGET + [f"dx={dx}", f"time.max_steps={ns}"] + NO_OUTPUT, threads, tmp,
-                            f"scal_{dx}_{threads}_{policy}_{k}", policy)
-                    runs.setdefault((threads, policy), []).append(s)
-            for threads, policy in CONFIGS:
-                got = runs.get((threads, policy))
-                if not got:
-                    continue
+                    runs[(threads, policy)].append(run("scenes/static_droplet.json", TARGET + [f"dx={dx}", f"time.max_steps={ns}"] + NO_OUTPUT,
+                                                       threads, tmp, f"scal_{dx}_{threads}_{policy}_{k}", policy))
+            for (threads, policy), got in runs.items():
                 timed = [q for q in got if q.get("us_per_particle_step")]
                 s = min(timed, key=lambda q: q["us_per_particle_step"]) if timed else got[0]
                 s["_all_us"] = [q.get("us_per_particle_step") for q in got]
@@ -370,7 +366,7 @@ def measure(a):
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, repeat=max(1, a.repeat), m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every)
+    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every)
 
 
 def main():
@@ -416,10 +412,8 @@ def main():
     # ================================================================ figures
     targets = []  # (target, figure, verdict, note)
 
-    def best_of(rows):
-        """'fastest of N runs each ...' when the scaling runs were repeated, else ''."""
-        n = max((len(r["s"].get("_all_us") or []) for r in rows), default=0)
-        return f"fastest of {n} interleaved runs each (every run in the scaling table)" if n > 1 else ""
+    repeat = raw.get("repeat", 1)  # scaling runs per configuration (raw figures older than --repeat: 1)
+    best_of = f"fastest of {repeat} interleaved runs each (every run in the scaling table)" if repeat > 1 else ""
 
     def notes(*parts):
         return "; ".join(p for p in parts if p)
@@ -431,7 +425,7 @@ def main():
         fig = ", ".join(f"{r['s']['us_per_particle_step']:.3g} (N={r['s']['particles']})" for r in sc1)
         la = max(max(r["s"]["_load"][0][0], r["s"]["_load"][1][0]) for r in sc1)
         targets.append((f"<= {T_US:g} us per particle-step, CSF static droplet, quintic, h = 1.3 dx, one thread (`meniscus run`)",
-                        fig, verdict(worst <= T_US), notes(f"load {la:.2f}" + (" (loaded: inflated)" if la > HEAVY else ""), best_of(sc1))))
+                        fig, verdict(worst <= T_US), notes(f"load {la:.2f}" + (" (loaded: inflated)" if la > HEAVY else ""), best_of)))
     b1 = [b for b in steps_b if b["scheme"] == "csf" and b["threads"] == 1 and b["dim"] == 2]
     if b1:
         cpu_est = [b["us"] * b["cpu_over_real"] for b in b1 if b["cpu_over_real"]]
@@ -454,7 +448,7 @@ def main():
                             f"{'OMP_WAIT_POLICY=' + policy if policy else 'OMP_WAIT_POLICY unset'})",
                             ", ".join(f"{v:.2f}x (N={n})" for n, v in sp_big), verdict(min(v for _, v in sp_big) >= T_SPEEDUP),
                             notes("2 threads on a 2-core machine shared with other jobs" if la_start[0] > HEAVY or la_end[0] > HEAVY else "",
-                                  best_of([r for r in scal if r["policy"] == policy or r["threads"] == 1]))))
+                                  best_of)))
     bsp = {}
     for b in steps_b:
         if b["dim"] == 2 and b["particles"] >= 99000:
@@ -607,7 +601,7 @@ def main():
     # ================================================================ document
     L = ["# Performance", "",
          "Generated by `/usr/bin/python3 scripts/perf_report.py" + (" --quick" if a.quick else "") + (" --full" if a.full else "") +
-         (f" --repeat {raw['repeat']}" if raw.get("repeat", 1) > 1 else "") + "`" +
+         (f" --repeat {repeat}" if repeat > 1 else "") + "`" +
          " — do not edit by hand. The PySPH section comes from `bash bench/compare_pysph.sh` (build/compare_pysph.json).", "",
          f"- date: {m['date']} ({minutes:.1f} minutes of measurements)",
          f"- machine: {m['cpu']}, {m['cpus']} logical CPUs ({m['threads_per_core']} thread(s) per core), {m['mem']}; {m['os']}",
@@ -636,9 +630,9 @@ def main():
               "CSF on `scenes/static_droplet.json`, quintic spline, h = 1.3 dx, no output files; `us_per_particle_step` of "
               "summary.json (loop wall time / (particles x steps)). Step counts are multiples of the Morton-reorder cadence "
               "(50), so the reorder steps are amortised as in a long run." +
-              (f" Each configuration ran {max(len(r['s'].get('_all_us') or [None]) for r in scal)} times, the configurations of a size "
+              (f" Each configuration ran {repeat} times, the configurations of a size "
                "interleaved; the row is the fastest run (the one whose loop s, RSS, load and speedup are shown), and 'every run' "
-               "lists them all, in order." if any(len(r["s"].get("_all_us") or []) > 1 for r in scal) else ""), "",
+               "lists them all, in order." if repeat > 1 else ""), "",
               "OMP_WAIT_POLICY unset is libgomp's default (spin for a while, then sleep); `passive` makes waiting threads sleep "
               "at once, which matters when the cores are shared with other jobs.", "",
               "| particles | threads | OMP_WAIT_POLICY | steps | loop s | us/particle-step | every run, us | speedup over 1 thread | peak RSS MB | load before / after | command |",
