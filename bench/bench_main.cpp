@@ -1,4 +1,4 @@
-// Neighbour-search build and full-step benchmarks. Run: build/bin/meniscus_bench
+// Neighbour-search build, pair selection, full-step and memory-bandwidth benchmarks. Run: build/bin/meniscus_bench
 #include <meniscus/neighbours.hpp>
 #include <meniscus/registry.hpp>
 #include <meniscus/scene.hpp>
@@ -15,6 +15,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <vector>
 
 using namespace meniscus;
 
@@ -192,7 +193,44 @@ void BM_Step(benchmark::State& st) {
   st.SetLabel(scheme);
 }
 
+// The machine's memory bandwidth, the ceiling of every pass that streams pair arrays far larger than
+// the caches (j, r, w, f: tens of MB at 1e5 particles). kind 0 reads two arrays (a dot product),
+// kind 1 is STREAM's triad c = a + s b (bytes counted as STREAM does: two reads and a write, not the
+// write-allocate read); range 1 is the thread count. A loop that waits on memory cannot speed up
+// with two threads by more than this benchmark's two-thread ratio.
+void BM_MemoryBandwidth(benchmark::State& st) {
+  const int kind = static_cast<int>(st.range(0)), threads = static_cast<int>(st.range(1));
+  omp_set_num_threads(threads);
+  const long n = 1L << 24;  // 128 MB per array
+  std::vector<double> a(n), b(n), c(kind == 1 ? n : 0);
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) {  // first touch by the thread that streams it
+    a[i] = 1.0 + 1e-9 * i;
+    b[i] = 2.0;
+    if (kind == 1) c[i] = 0.0;
+  }
+  for (auto _ : st) {
+    if (kind == 0) {
+      double s = 0;
+      // simd: partial sums in vector lanes, so the adds' latency does not bound the loop.
+#pragma omp parallel for simd schedule(static) reduction(+ : s)
+      for (long i = 0; i < n; ++i) s += a[i] * b[i];
+      benchmark::DoNotOptimize(s);
+    } else {
+#pragma omp parallel for schedule(static)
+      for (long i = 0; i < n; ++i) c[i] = a[i] + 3.0 * b[i];
+      benchmark::DoNotOptimize(c.data());
+      benchmark::ClobberMemory();
+    }
+  }
+  const double bytes = static_cast<double>(n) * sizeof(double) * (kind == 0 ? 2 : 3);
+  st.counters["GB_per_s"] = benchmark::Counter(1e-9 * bytes, benchmark::Counter::kIsIterationInvariantRate);
+  st.SetLabel(kind == 0 ? "read" : "triad");
+}
+
 }  // namespace
+
+BENCHMARK(BM_MemoryBandwidth)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A fixed iteration count above 1e4 particles: Google Benchmark would otherwise call the function
 // twice (a 1-iteration probe, then the real run) and pay the setup twice.

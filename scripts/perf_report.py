@@ -117,9 +117,9 @@ def log(msg):
 
 # ---------------------------------------------------------------- Google Benchmark
 
-def bench(filt, one_thread_env=False, policy=None):
+def bench(filt, one_thread_env=False, policy=None, extra=()):
     """Runs meniscus_bench on a filter; returns (benchmarks, context, load before, load after, command)."""
-    cmd = [BENCH, f"--benchmark_filter={filt}", "--benchmark_format=json"]
+    cmd = [BENCH, f"--benchmark_filter={filt}", "--benchmark_format=json", *extra]
     env = dict(os.environ)
     if one_thread_env:
         env["OMP_NUM_THREADS"] = "1"
@@ -232,8 +232,18 @@ def measure(a):
     loads = []  # (what, load before, load after)
 
     # ---- Google Benchmark: full step per scheme at 1e4 / 1e5 (1 and 2 threads), neighbour build.
-    steps_b, nb_b, sel_b, bench_cmds, bench_ctx = [], [], [], [], {}
+    steps_b, nb_b, sel_b, bw_b, bench_cmds, bench_ctx = [], [], [], [], [], {}
     if not a.no_bench:
+        # The machine's memory bandwidth with one and two threads (the ceiling of the passes that
+        # stream pair arrays), three repetitions each, every one kept.
+        what = "memory bandwidth, one and two threads"
+        bs, ctx, la0, la1, shown = bench(r"^BM_MemoryBandwidth/", extra=["--benchmark_repetitions=3"])
+        bench_ctx = ctx or bench_ctx
+        bench_cmds.append((what, shown, la0, la1))
+        loads.append((f"meniscus_bench: {what}", la0, la1))
+        for b in bs:
+            parts = b["name"].split("/")
+            bw_b.append(dict(kind=b.get("label", parts[1]), threads=int(parts[2]), gbs=b["GB_per_s"]))
         # Two-thread cases with OMP_WAIT_POLICY=passive: see the scaling section for why.
         sizes = ["10000"] + ([] if a.quick else ["100000"]) + (["1000000"] if a.full else [])
         groups = []
@@ -366,7 +376,7 @@ def measure(a):
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every)
+    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bw_b=bw_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every)
 
 
 def main():
@@ -407,6 +417,16 @@ def main():
     m, la_start, la_end, minutes, loads = raw["m"], raw["la_start"], raw["la_end"], raw["minutes"], raw["loads"]
     steps_b, nb_b, bench_cmds, bench_ctx = raw["steps_b"], raw["nb_b"], raw["bench_cmds"], raw["bench_ctx"]
     sel_b = raw.get("sel_b", [])
+    bw_b = raw.get("bw_b", [])  # raw figures older than BM_MemoryBandwidth: none
+    # Two threads over one for each memory-bandwidth kernel, from the fastest repetition of each.
+    bw_best = {}
+    for b in bw_b:
+        bw_best[(b["kind"], b["threads"])] = max(bw_best.get((b["kind"], b["threads"]), 0), b["gbs"])
+    bw_ratio = {k: bw_best[(k, 2)] / bw_best[(k, 1)] for k, t in bw_best if t == 1 and (k, 2) in bw_best}
+    bw_note = ("with two threads this machine's memory bandwidth rises " +
+               ", ".join(f"{v:.2f}x ({k})" for k, v in sorted(bw_ratio.items())) +
+               " (BM_MemoryBandwidth, fastest of 3): the most a pass that waits on memory can gain (the pair passes "
+               "mostly read; the pair selection and the kernel fill write a stream, like the triad)") if bw_ratio else ""
     mem, outp, scal, skipped, prof, out_every = raw["mem"], raw["outp"], raw["scal"], raw["skipped"], raw["prof"], raw["out_every"]
 
     # ================================================================ figures
@@ -448,7 +468,7 @@ def main():
                             f"{'OMP_WAIT_POLICY=' + policy if policy else 'OMP_WAIT_POLICY unset'})",
                             ", ".join(f"{v:.2f}x (N={n})" for n, v in sp_big), verdict(min(v for _, v in sp_big) >= T_SPEEDUP),
                             notes("2 threads on a 2-core machine shared with other jobs" if la_start[0] > HEAVY or la_end[0] > HEAVY else "",
-                                  best_of)))
+                                  best_of, bw_note)))
     bsp = {}
     for b in steps_b:
         if b["dim"] == 2 and b["particles"] >= 99000:
@@ -456,7 +476,7 @@ def main():
     bsp = {k: v[1] / v[2] for k, v in bsp.items() if 1 in v and 2 in v}
     if bsp:
         targets.append(("the same in Google Benchmark, every scheme at 1e5 (two threads with OMP_WAIT_POLICY=passive)", ", ".join(f"{s} {v:.2f}x" for (s, n), v in sorted(bsp.items())),
-                        verdict(min(bsp.values()) >= T_SPEEDUP), ""))
+                        verdict(min(bsp.values()) >= T_SPEEDUP), bw_note))
 
     # 3. flat cost from 1e4 to 1e6.
     for threads, policy in CONFIGS:
@@ -681,6 +701,18 @@ def main():
             L += [f"Google Benchmark context: {bench_ctx.get('num_cpus')} CPUs at {bench_ctx.get('mhz_per_cpu')} MHz, "
                   f"CPU scaling {'on' if bench_ctx.get('cpu_scaling_enabled') else 'off'}; its `library_build_type: "
                   f"{bench_ctx.get('library_build_type')}` is Debian's libbenchmark, not Meniscus (built {m['build_type']}).", ""]
+
+    if bw_b:
+        L += ["## Memory bandwidth of this machine (Google Benchmark `BM_MemoryBandwidth`)", "",
+              "The ceiling of every pass that streams the pair arrays (j, r, w, f: tens of MB at 1e5 particles, far beyond the "
+              "caches). *read*: a dot product of two 128 MB arrays; *triad*: STREAM's c = a + s b (bytes counted as STREAM does, "
+              "two reads and a write, without the write-allocate read). Three repetitions of each; the ratio is of the fastest.", "",
+              "| kernel | one thread, GB/s | two threads, GB/s | two over one |", "|---|---|---|---|"]
+        for k in sorted({b["kind"] for b in bw_b}):
+            g = {t: sorted((b["gbs"] for b in bw_b if b["kind"] == k and b["threads"] == t), reverse=True) for t in (1, 2)}
+            L.append(f"| {k} | {' / '.join(f'{v:.1f}' for v in g[1])} | {' / '.join(f'{v:.1f}' for v in g[2])} | "
+                     f"{f'{bw_ratio[k]:.2f}x' if k in bw_ratio else ''} |")
+        L += [""]
 
     if nb_b:
         L += ["## Neighbour list build (Google Benchmark `BM_NeighbourBuild`, one thread)", "",
