@@ -286,11 +286,27 @@ def measure(a):
         small_dx, big_dx = (0.04, 0.01) if a.quick else (0.02, 0.004)
         log("memory: every scheme, static droplet, two sizes")
         la0 = loadavg()
+        # A scheme the static droplet cannot run (one with walls: the droplet has none) runs on the
+        # first scene that names it, with that scene's constants.
+        named = {}
+        for f in sorted(os.listdir(os.path.join(ROOT, "scenes"))):
+            if f.endswith(".json"):
+                try:
+                    named.setdefault(json.load(open(os.path.join(ROOT, "scenes", f))).get("scheme"), f"scenes/{f}")
+                except (OSError, ValueError):
+                    pass
         for s in schemes:
             r = {}
+            scene, const = "scenes/static_droplet.json", ["constants.p_b=0"]
             for tag, dx in (("small", small_dx), ("big", big_dx)):
-                sets = [f"scheme={s}", "kernel=quintic_spline", "h_over_dx=1.3", "constants.p_b=0", f"dx={dx}", "time.max_steps=3"] + NO_OUTPUT
-                r[tag] = run("scenes/static_droplet.json", sets, 1, tmp, f"mem_{s}_{tag}")
+                def sets():
+                    return [f"scheme={s}", "kernel=quintic_spline", "h_over_dx=1.3", *const, f"dx={dx}", "time.max_steps=3"] + NO_OUTPUT
+                r[tag] = run(scene, sets(), 1, tmp, f"mem_{s}_{tag}")
+                if tag == "small" and r[tag]["_rc"] == 2 and named.get(s, scene) != scene:
+                    scene, const = named[s], []
+                    log(f"memory: {s} does not run on the static droplet (exit 2): on {scene}, which names it")
+                    r[tag] = run(scene, sets(), 1, tmp, f"mem_{s}_{tag}")
+            r["scene"] = scene
             mem.append((s, r))
         loads.append(("memory runs (every scheme, 2 sizes, 3 steps each)", la0, loadavg()))
 
@@ -738,7 +754,8 @@ def main():
               "list with its per-pair kernel values, by capacity); *RSS/particle* = peak resident set of the process "
               "(getrusage of the child) / particles at the larger size; *marginal* = (RSS(big) - RSS(small)) / "
               "(N(big) - N(small)), which removes the fixed cost of the executable and libraries. Fields beyond wcsph: the columns "
-              "a scheme adds (a scheme gets only the columns its plugins declare).", "",
+              "a scheme adds (a scheme gets only the columns its plugins declare). A scheme with walls runs on the first scene "
+              "that names it (given beside it; the droplet has no walls), with that scene's constants instead of p_b = 0.", "",
               "| scheme | fields | fields beyond wcsph | summary B/particle (small / big) | summary - wcsph | RSS/particle (big) | marginal B/particle | N small / big |",
               "|---|---|---|---|---|---|---|---|"]
         base = next((set(r["big"].get("fields", [])) for s, r in mem if s == "wcsph"), set())
@@ -746,11 +763,12 @@ def main():
         for s, r in mem:
             sm, bg = r["small"], r["big"]
             if not bg.get("particles") or not sm.get("particles"):
-                L.append(f"| {s} | run failed (exit {bg.get('_rc')}) | | | | | |")
+                L.append(f"| {s} | run failed (exit {bg.get('_rc')}) | | | | | | |")
                 continue
             extra = [f for f in bg.get("fields", []) if f not in base]
             marg = (bg["_rss_bytes"] - sm["_rss_bytes"]) / (bg["particles"] - sm["particles"])
-            L.append(f"| {s} | {len(bg.get('fields', []))} | {', '.join(extra) or '-'} | {sm['bytes_per_particle']:.0f} / {bg['bytes_per_particle']:.0f} | "
+            on = r.get("scene", "scenes/static_droplet.json")
+            L.append(f"| {s}{'' if on.endswith('static_droplet.json') else f' ({os.path.basename(on)})'} | {len(bg.get('fields', []))} | {', '.join(extra) or '-'} | {sm['bytes_per_particle']:.0f} / {bg['bytes_per_particle']:.0f} | "
                      f"{'%+.0f' % (bg['bytes_per_particle'] - base_b) if base_b else 'n/a'} | "
                      f"{bg['_rss_bytes'] / bg['particles']:.0f} | {marg:.0f} | {sm['particles']} / {bg['particles']} |")
         L += [""]
