@@ -209,17 +209,23 @@ void BM_MemoryBandwidth(benchmark::State& st) {
     b[i] = 2.0;
     if (kind == 1) c[i] = 0.0;
   }
+  // Plain pointers: through the vectors' operator[] GCC 12 reloaded the data pointer in the
+  // outlined OpenMP body and turned the dot product into gathers with a memory accumulator,
+  // bound at about 7 cycles per element, far below the memory's rate.
+  const double* pa = a.data();
+  const double* pb = b.data();
+  double* pc = c.data();
   for (auto _ : st) {
     if (kind == 0) {
       double s = 0;
       // simd: partial sums in vector lanes, so the adds' latency does not bound the loop.
 #pragma omp parallel for simd schedule(static) reduction(+ : s)
-      for (long i = 0; i < n; ++i) s += a[i] * b[i];
+      for (long i = 0; i < n; ++i) s += pa[i] * pb[i];
       benchmark::DoNotOptimize(s);
     } else {
 #pragma omp parallel for schedule(static)
-      for (long i = 0; i < n; ++i) c[i] = a[i] + 3.0 * b[i];
-      benchmark::DoNotOptimize(c.data());
+      for (long i = 0; i < n; ++i) pc[i] = pa[i] + 3.0 * pb[i];
+      benchmark::DoNotOptimize(pc);
       benchmark::ClobberMemory();
     }
   }
