@@ -35,7 +35,7 @@ DOC = os.path.join(ROOT, "docs", "performance.md")
 IMG = os.path.join(ROOT, "docs", "img")
 PYSPH_JSON = os.path.join(ROOT, "build", "compare_pysph.json")
 RAW_JSON = os.path.join(ROOT, "build", "perf_report.json")  # the raw figures of the last run
-HEAVY = 1.5  # load average above which a timing is flagged as taken on a loaded machine
+HEAVY = 1.5  # load average above which raw figures without a CPU account (older ones) are flagged as loaded
 
 # The issue's targets.
 T_US = 1.0        # us per particle-step, CSF static droplet, quintic, h = 1.3 dx, one thread
@@ -54,9 +54,39 @@ def loadavg():
     return tuple(float(v) for v in open("/proc/loadavg").read().split()[:3])
 
 
+def cpu_account():
+    """(busy, steal) CPU seconds of the whole machine from /proc/stat, and this script's own CPU
+    seconds (itself and its finished children). The difference of two readings tells how much
+    CPU time other processes took meanwhile, which the load average cannot: it counts our own
+    runs too, so a two-thread run shows as load 2 on an otherwise idle machine."""
+    try:
+        f = [int(v) for v in open("/proc/stat").readline().split()[1:]]
+        hz = os.sysconf("SC_CLK_TCK")
+        busy = (f[0] + f[1] + f[2] + f[5] + f[6]) / hz  # user nice system irq softirq (guest is in user)
+        steal = (f[7] if len(f) > 7 else 0) / hz
+    except (OSError, ValueError, IndexError):
+        return None
+    import resource
+    own = sum(getattr(resource.getrusage(w), k) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
+              for k in ("ru_utime", "ru_stime"))
+    return dict(busy=busy, steal=steal, own=own)
+
+
+def others_share(c0, c1, wall):
+    """CPU time of other processes (and the hypervisor's steal) between two cpu_account() readings,
+    as a fraction of one core over the wall time."""
+    if not c0 or not c1 or wall <= 0:
+        return None
+    return dict(others=max(0.0, (c1["busy"] - c0["busy"]) - (c1["own"] - c0["own"])) / wall,
+                steal=(c1["steal"] - c0["steal"]) / wall)
+
+
+OTHERS_HEAVY = 0.1  # other processes' CPU, in cores on average, above which the report is flagged
+
+
 def load_str(la):
     s = " / ".join(f"{v:.2f}" for v in la)
-    return s + (" **(loaded)**" if la[0] > HEAVY else "")
+    return s  # no verdict here: the load counts this script's own runs (see cpu_account)
 
 
 def cache_value(cache, key):
@@ -228,6 +258,7 @@ def measure(a):
     m = machine()
     la_start = loadavg()
     t_start = time.time()
+    cpu_start = cpu_account()
     tmp = tempfile.mkdtemp(prefix="perf_report.")
     loads = []  # (what, load before, load after)
 
@@ -244,16 +275,21 @@ def measure(a):
         for b in bs:
             parts = b["name"].split("/")
             bw_b.append(dict(kind=b.get("label", parts[1]), threads=int(parts[2]), gbs=b["GB_per_s"]))
-        # Two-thread cases with OMP_WAIT_POLICY=passive: see the scaling section for why.
+        # Two-thread cases twice: with libgomp's default waiting (what a user gets) and with
+        # OMP_WAIT_POLICY=passive (see the scaling section). Passive alone hid the scaling: on this
+        # VM a sleeping thread takes of the order of a millisecond to wake, and a step has a few
+        # tens of parallel loops.
         sizes = ["10000"] + ([] if a.quick else ["100000"]) + (["1000000"] if a.full else [])
         groups = []
         for n in sizes:
             sch = "[01]" if n == "1000000" else "[0-9]+"
             groups.append((f"step, 2D, {n} particles, one thread", rf"^BM_Step<2>/{sch}/{n}/1/", False, None))
-            groups.append((f"step, 2D, {n} particles, two threads", rf"^BM_Step<2>/{sch}/{n}/2/", False, "passive"))
+            groups.append((f"step, 2D, {n} particles, two threads", rf"^BM_Step<2>/{sch}/{n}/2/", False, None))
+            groups.append((f"step, 2D, {n} particles, two threads, passive", rf"^BM_Step<2>/{sch}/{n}/2/", False, "passive"))
         if a.full:
             groups.append(("step, 3D, 1e5 particles, wcsph and csf, one thread", r"^BM_Step<3>/[0-9]+/[0-9]+/1/", False, None))
-            groups.append(("step, 3D, 1e5 particles, wcsph and csf, two threads", r"^BM_Step<3>/[0-9]+/[0-9]+/2/", False, "passive"))
+            groups.append(("step, 3D, 1e5 particles, wcsph and csf, two threads", r"^BM_Step<3>/[0-9]+/[0-9]+/2/", False, None))
+            groups.append(("step, 3D, 1e5 particles, wcsph and csf, two threads, passive", r"^BM_Step<3>/[0-9]+/[0-9]+/2/", False, "passive"))
             groups.append(("neighbour build, one thread", r"^BM_NeighbourBuild<", True, None))
         else:
             groups.append(("neighbour build, one thread, uniform", r"^BM_NeighbourBuild<2>/10000/0/" if a.quick else
@@ -266,7 +302,7 @@ def measure(a):
             loads.append((f"meniscus_bench: {what}", la0, la1))
             for b in bs:
                 if b["name"].startswith("BM_Step"):
-                    steps_b.append(parse_step(b))
+                    steps_b.append(dict(parse_step(b), policy=policy))
                 elif b["name"].startswith("BM_NeighbourSelect"):
                     parts = b["name"].split("/")
                     sel_b.append(dict(dim=int(parts[0][-2]), particles=int(b["particles"]), skin=int(parts[2]) / 100,
@@ -388,11 +424,12 @@ def measure(a):
 
     la_end = loadavg()
     minutes = (time.time() - t_start) / 60
+    others = others_share(cpu_start, cpu_account(), 60 * minutes)
     if not a.keep:
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bw_b=bw_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every)
+    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bw_b=bw_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
 
 
 def main():
@@ -432,6 +469,16 @@ def main():
         raw["m"]["binaries"] = b if all(v < raw["m"]["date"] for v in b.values()) else {}
     m, la_start, la_end, minutes, loads = raw["m"], raw["la_start"], raw["la_end"], raw["minutes"], raw["loads"]
     steps_b, nb_b, bench_cmds, bench_ctx = raw["steps_b"], raw["nb_b"], raw["bench_cmds"], raw["bench_ctx"]
+    others = raw.get("others")
+    if others:
+        loaded = others["others"] > OTHERS_HEAVY or others["steal"] > OTHERS_HEAVY
+        why = (f"other processes took {others['others']:.2f} cores on average, the hypervisor's steal {others['steal']:.2f}, "
+               f"above {OTHERS_HEAVY}")
+    else:  # older raw figures: only the load average, which also counts this script's own runs
+        loaded = max(la_start[0], la_end[0], *[max(l0[0], l1[0]) for _, l0, l1 in loads] or [0]) > HEAVY
+        why = f"1-minute load average above {HEAVY} on {m['cpus']} CPUs, which counts these runs too"
+    for b in steps_b:  # raw figures from before the policy was stored: two threads ran passive only
+        b.setdefault("policy", "passive" if b["threads"] == 2 else None)
     sel_b = raw.get("sel_b", [])
     bw_b = raw.get("bw_b", [])  # raw figures older than BM_MemoryBandwidth: none
     # Two threads over one for each memory-bandwidth kernel, from the fastest repetition of each.
@@ -461,7 +508,7 @@ def main():
         fig = ", ".join(f"{r['s']['us_per_particle_step']:.3g} (N={r['s']['particles']})" for r in sc1)
         la = max(max(r["s"]["_load"][0][0], r["s"]["_load"][1][0]) for r in sc1)
         targets.append((f"<= {T_US:g} us per particle-step, CSF static droplet, quintic, h = 1.3 dx, one thread (`meniscus run`)",
-                        fig, verdict(worst <= T_US), notes(f"load {la:.2f}" + (" (loaded: inflated)" if la > HEAVY else ""), best_of)))
+                        fig, verdict(worst <= T_US), notes(f"load {la:.2f}", best_of)))
     b1 = [b for b in steps_b if b["scheme"] == "csf" and b["threads"] == 1 and b["dim"] == 2]
     if b1:
         cpu_est = [b["us"] * b["cpu_over_real"] for b in b1 if b["cpu_over_real"]]
@@ -483,16 +530,19 @@ def main():
             targets.append((f">= {T_SPEEDUP:g}x with 2 threads over 1 at N >= 1e5 (`meniscus run`, target case, "
                             f"{'OMP_WAIT_POLICY=' + policy if policy else 'OMP_WAIT_POLICY unset'})",
                             ", ".join(f"{v:.2f}x (N={n})" for n, v in sp_big), verdict(min(v for _, v in sp_big) >= T_SPEEDUP),
-                            notes("2 threads on a 2-core machine shared with other jobs" if la_start[0] > HEAVY or la_end[0] > HEAVY else "",
+                            notes("2 threads on a 2-core machine shared with other jobs" if loaded else "",
                                   best_of, bw_note)))
-    bsp = {}
-    for b in steps_b:
-        if b["dim"] == 2 and b["particles"] >= 99000:
-            bsp.setdefault((b["scheme"], b["particles"]), {})[b["threads"]] = b["us"]
-    bsp = {k: v[1] / v[2] for k, v in bsp.items() if 1 in v and 2 in v}
-    if bsp:
-        targets.append(("the same in Google Benchmark, every scheme at 1e5 (two threads with OMP_WAIT_POLICY=passive)", ", ".join(f"{s} {v:.2f}x" for (s, n), v in sorted(bsp.items())),
-                        verdict(min(bsp.values()) >= T_SPEEDUP), bw_note))
+    for policy in (None, "passive"):
+        bsp = {}
+        for b in steps_b:
+            if b["dim"] == 2 and b["particles"] >= 99000 and (b["threads"] == 1 or b["policy"] == policy):
+                bsp.setdefault((b["scheme"], b["particles"]), {})[b["threads"]] = b["us"]
+        bsp = {k: v[1] / v[2] for k, v in bsp.items() if 1 in v and 2 in v}
+        if bsp:
+            targets.append((f"the same in Google Benchmark, every scheme at 1e5 (two threads, "
+                            f"{'OMP_WAIT_POLICY=' + policy if policy else 'OMP_WAIT_POLICY unset'})",
+                            ", ".join(f"{s} {v:.2f}x" for (s, n), v in sorted(bsp.items())),
+                            verdict(min(bsp.values()) >= T_SPEEDUP), bw_note))
 
     # 3. flat cost from 1e4 to 1e6.
     for threads, policy in CONFIGS:
@@ -570,9 +620,13 @@ def main():
         names = sorted({b["scheme"] for b in steps_b if b["dim"] == 2})
         for i, s in enumerate(names):
             for threads, ls in ((1, "-"), (2, "--")):
-                pts = sorted((b["particles"], b["us"]) for b in steps_b if b["dim"] == 2 and b["scheme"] == s and b["threads"] == threads)
+                # Two threads: the default waiting if it was measured (older raw figures: passive only).
+                pol2 = None if any(b["threads"] == 2 and b["policy"] is None for b in steps_b) else "passive"
+                pts = sorted((b["particles"], b["us"]) for b in steps_b if b["dim"] == 2 and b["scheme"] == s and b["threads"] == threads
+                             and (threads == 1 or b["policy"] == pol2))
                 if pts:
-                    ax.plot(*zip(*pts), ls, marker="o", ms=3, lw=1, color=cmap(i % 10), label=f"bench {s}, {threads}t" + (" passive" if threads == 2 else ""))
+                    ax.plot(*zip(*pts), ls, marker="o", ms=3, lw=1, color=cmap(i % 10),
+                            label=f"bench {s}, {threads}t" + (f" {pol2}" if threads == 2 and pol2 else ""))
         for (threads, policy), ls, col in zip(CONFIGS, ("-", "--", ":"), ("black", "dimgray", "black")):
             pts = sorted((r["s"]["particles"], r["s"]["us_per_particle_step"]) for r in scal
                          if r["threads"] == threads and r["policy"] == policy and r["s"].get("us_per_particle_step"))
@@ -649,9 +703,11 @@ def main():
          "- binaries measured, by build time: " + (", ".join(f"{k} {v}" for k, v in m.get("binaries", {}).items()) or "unknown"),
          f"- load average (1 / 5 / 15 min) at start: {load_str(la_start)}; at end: {load_str(la_end)}",
          f"- threads: stated with every figure (OpenMP, `--threads N` / `omp_set_num_threads`)", ""]
-    if max(la_start[0], la_end[0], *[max(l0[0], l1[0]) for _, l0, l1 in loads] or [0]) > HEAVY:
-        L += [f"**The machine was loaded during these measurements** (1-minute load average above {HEAVY} on "
-              f"{m['cpus']} CPUs: other builds and simulations were running). Wall-clock figures are then inflated and noisy, "
+    if others:
+        L[-1:-1] = [f"- CPU time of other processes during the measurements (/proc/stat's busy time less this script's and its "
+                    f"runs' own): {others['others']:.3f} cores on average; the hypervisor's steal: {others['steal']:.3f} cores"]
+    if loaded:
+        L += [f"**The machine was loaded during these measurements** ({why}). Wall-clock figures are then inflated and noisy, "
               "two-thread figures most of all (a second thread competes with other jobs for the second core); shares "
               "of a step are less affected. Re-run on an idle machine for figures to quote.", ""]
     if a.quick:
@@ -691,13 +747,16 @@ def main():
               "loop plus one reorder step (Morton sort + full neighbour build) in every 50, measured separately. "
               "cpu/real < 1 on one thread means the process waited for a core (load); *by CPU time* = us/particle-step x "
               "cpu/real (one thread only), roughly what an idle core would give. Shares are of the amortised step "
-              "wall time. Two-thread cases ran with OMP_WAIT_POLICY=passive (see the scaling section).", ""]
+              "wall time. Two-thread cases ran twice, with OMP_WAIT_POLICY unset (libgomp's default, what a user gets) "
+              "and with `passive` (see the scaling section); cpu/real is then the main thread's CPU time over wall time, "
+              "so below 1 it shows the main thread waiting for the other (or, passive, for it to wake).", ""]
         L += [f"Commands (load before / after): " + "; ".join(f"`{c}` ({l0[0]:.2f} / {l1[0]:.2f})" for _, c, l0, l1 in bench_cmds), ""]
-        L += ["| dim | scheme | particles | threads | iterations | us/particle-step | plain step | reorder step | by CPU time | pairs/particle | "
-              "bytes/particle | neighbours | kernel | other | cpu/real |", "|---" * 15 + "|"]
-        for b in sorted(steps_b, key=lambda b: (b["dim"], b["particles"], b["threads"], b["scheme"])):
+        L += ["| dim | scheme | particles | threads | OMP_WAIT_POLICY | iterations | us/particle-step | plain step | reorder step | by CPU time | "
+              "pairs/particle | bytes/particle | neighbours | kernel | other | cpu/real |", "|---" * 16 + "|"]
+        for b in sorted(steps_b, key=lambda b: (b["dim"], b["particles"], b["threads"], b["policy"] or "", b["scheme"])):
             sh_ = b["shares"]
-            L.append(f"| {b['dim']} | {b['scheme']} | {b['particles']} | {b['threads']} | {b['iterations']} | {b['us']:.3g} | "
+            L.append(f"| {b['dim']} | {b['scheme']} | {b['particles']} | {b['threads']} | {b['policy'] or ('unset' if b['threads'] > 1 else '')} | "
+                     f"{b['iterations']} | {b['us']:.3g} | "
                      f"{fmt(b['us_plain'])} | {fmt(b['us_reorder'])} | "
                      f"{fmt(b['us'] * b['cpu_over_real']) if b['threads'] == 1 and b['cpu_over_real'] else ''} | {fmt(b['pairs'])} | {b['bytes']:.0f} | "
                      f"{sh_.get('neighbours', 0):.0%} | {sh_.get('kernel', 0):.0%} | {sh_.get('other', 0):.0%} | "
