@@ -84,6 +84,40 @@ def others_share(c0, c1, wall):
 OTHERS_HEAVY = 0.1  # other processes' CPU, in cores on average, above which the report is flagged
 
 
+def two_thread_parts(scal):
+    """Markdown lines: each timed part of the scaling runs, one thread against two (OMP_WAIT_POLICY
+    unset), at every size; where the two-thread speedup of the whole step is lost."""
+    sizes = []
+    for dx in sorted({r["dx"] for r in scal}, reverse=True):
+        one = next((r["s"] for r in scal if r["dx"] == dx and r["threads"] == 1), None)
+        two = next((r["s"] for r in scal if r["dx"] == dx and r["threads"] == 2 and r["policy"] is None), None)
+        if one and two and one.get("timings_s") and two.get("timings_s") and one.get("loop_s"):
+            sizes.append((one["particles"], one, two))
+    if not sizes:
+        return []
+    big = sizes[-1][1]
+    # Parts of at least 2% of the largest one-thread loop, biggest first; the rest summed.
+    parts = [k for k in sorted(big["timings_s"], key=lambda k: -big["timings_s"][k])
+             if k != "step" and big["timings_s"][k] >= 0.02 * big["loop_s"]]
+    L = ["### Two-thread speedup by part", "",
+         "The timers of summary.json (seconds over the whole loop) of the fastest one-thread run and the fastest "
+         "two-thread run (OMP_WAIT_POLICY unset) above, for each part of at least 2% of the largest run's loop; "
+         "'loop' is the whole. A part well below the loop's speedup is where the second thread's gain is lost; "
+         "the runs are the fastest of each configuration, not a matched pair, so a part's ratio carries the run-to-run noise.", "",
+         "| part | " + " | ".join(f"N={n}: 1 thread s / 2 threads s (speedup) | share (1 thread)" for n, _, _ in sizes) + " |",
+         "|---" * (1 + 2 * len(sizes)) + "|"]
+
+    def cell(a, b, loop1):
+        if a is None or b is None:
+            return " | "
+        return f"{a:.3g} / {b:.3g} ({a / b:.2f}x) | {a / loop1:.1%}" if b > 0 else f"{a:.3g} / {b:.3g} | {a / loop1:.1%}"
+    for k in parts:
+        L.append(f"| {k} | " + " | ".join(cell(one["timings_s"].get(k), two["timings_s"].get(k), one["loop_s"])
+                                         for _, one, two in sizes) + " |")
+    L.append("| loop | " + " | ".join(cell(one["loop_s"], two["loop_s"], one["loop_s"]) for _, one, two in sizes) + " |")
+    return L + [""]
+
+
 def load_str(la):
     s = " / ".join(f"{v:.2f}" for v in la)
     return s  # no verdict here: the load counts this script's own runs (see cpu_account)
@@ -737,6 +771,7 @@ def main():
             L.append(f"| {s.get('particles')} | {r['threads']} | {r['policy'] or 'unset'} | {s.get('steps')} | {fmt(s.get('loop_s'))} | {fmt(s.get('us_per_particle_step'))} | {every} | "
                      f"{fmt(spd) + 'x' if spd else ''} | {s['_rss_bytes'] / 1e6:.0f} | {s['_load'][0][0]:.2f} / {s['_load'][1][0]:.2f} | `{s['_cmd']}` |")
         L += [""] + [f"- {x}" for x in skipped] + ([""] if skipped else [])
+        L += two_thread_parts(scal)
     if charts:
         L += ["![us per particle-step against N](img/perf_scaling.png)", ""]
 
