@@ -21,6 +21,7 @@ import datetime
 import json
 import os
 import re
+import resource
 import shlex
 import shutil
 import subprocess
@@ -66,7 +67,6 @@ def cpu_account():
         steal = (f[7] if len(f) > 7 else 0) / hz
     except (OSError, ValueError, IndexError):
         return None
-    import resource
     own = sum(getattr(resource.getrusage(w), k) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
               for k in ("ru_utime", "ru_stime"))
     return dict(busy=busy, steal=steal, own=own)
@@ -84,19 +84,31 @@ def others_share(c0, c1, wall):
 OTHERS_HEAVY = 0.1  # other processes' CPU, in cores on average, above which the report is flagged
 
 
+def policy_label(policy):
+    return f"OMP_WAIT_POLICY={policy}" if policy else "OMP_WAIT_POLICY unset"
+
+
+def one_two(scal, policy):
+    """(one-thread summary, two-thread summary with this OMP_WAIT_POLICY) of each size of the scaling
+    runs, smallest N first."""
+    out = []
+    for dx in sorted({r["dx"] for r in scal}, reverse=True):
+        one = next((r["s"] for r in scal if r["dx"] == dx and r["threads"] == 1), None)
+        two = next((r["s"] for r in scal if r["dx"] == dx and r["threads"] == 2 and r["policy"] == policy), None)
+        if one and two:
+            out.append((one, two))
+    return out
+
+
 def two_thread_parts(scal):
     """Markdown lines: each timed part of the scaling runs, one thread against two (OMP_WAIT_POLICY
     unset), at every size; where the two-thread speedup of the whole step is lost."""
-    sizes = []
-    for dx in sorted({r["dx"] for r in scal}, reverse=True):
-        one = next((r["s"] for r in scal if r["dx"] == dx and r["threads"] == 1), None)
-        two = next((r["s"] for r in scal if r["dx"] == dx and r["threads"] == 2 and r["policy"] is None), None)
-        if one and two and one.get("timings_s") and two.get("timings_s") and one.get("loop_s"):
-            sizes.append((one["particles"], one, two))
+    sizes = [(one["particles"], one, two) for one, two in one_two(scal, None)
+             if one.get("timings_s") and two.get("timings_s") and one.get("loop_s")]
     if not sizes:
         return []
     big = sizes[-1][1]
-    # Parts of at least 2% of the largest one-thread loop, biggest first; the rest summed.
+    # Parts of at least 2% of the largest one-thread loop, biggest first (the loop row follows them).
     parts = [k for k in sorted(big["timings_s"], key=lambda k: -big["timings_s"][k])
              if k != "step" and big["timings_s"][k] >= 0.02 * big["loop_s"]]
     L = ["### Two-thread speedup by part", "",
@@ -553,16 +565,12 @@ def main():
 
     # 2. 2 threads / 1 thread at N >= 1e5.
     for policy in (None, "passive"):
-        sp = []
-        for dx in sorted({r["dx"] for r in scal}, reverse=True):
-            one = [r["s"] for r in scal if r["dx"] == dx and r["threads"] == 1]
-            two = [r["s"] for r in scal if r["dx"] == dx and r["threads"] == 2 and r["policy"] == policy]
-            if one and two and one[0].get("us_per_particle_step") and two[0].get("us_per_particle_step"):
-                sp.append((one[0]["particles"], one[0]["us_per_particle_step"] / two[0]["us_per_particle_step"]))
+        sp = [(one["particles"], one["us_per_particle_step"] / two["us_per_particle_step"]) for one, two in one_two(scal, policy)
+              if one.get("us_per_particle_step") and two.get("us_per_particle_step")]
         sp_big = [(n, v) for n, v in sp if n >= 99000] or (sp[-1:] if a.quick else [])
         if sp_big:
             targets.append((f">= {T_SPEEDUP:g}x with 2 threads over 1 at N >= 1e5 (`meniscus run`, target case, "
-                            f"{'OMP_WAIT_POLICY=' + policy if policy else 'OMP_WAIT_POLICY unset'})",
+                            f"{policy_label(policy)})",
                             ", ".join(f"{v:.2f}x (N={n})" for n, v in sp_big), verdict(min(v for _, v in sp_big) >= T_SPEEDUP),
                             notes("2 threads on a 2-core machine shared with other jobs" if loaded else "",
                                   best_of, bw_note)))
@@ -574,7 +582,7 @@ def main():
         bsp = {k: v[1] / v[2] for k, v in bsp.items() if 1 in v and 2 in v}
         if bsp:
             targets.append((f"the same in Google Benchmark, every scheme at 1e5 (two threads, "
-                            f"{'OMP_WAIT_POLICY=' + policy if policy else 'OMP_WAIT_POLICY unset'})",
+                            f"{policy_label(policy)})",
                             ", ".join(f"{s} {v:.2f}x" for (s, n), v in sorted(bsp.items())),
                             verdict(min(bsp.values()) >= T_SPEEDUP), bw_note))
 
@@ -652,10 +660,10 @@ def main():
         fig, ax = plt.subplots(figsize=(10, 5))
         cmap = plt.get_cmap("tab10")
         names = sorted({b["scheme"] for b in steps_b if b["dim"] == 2})
+        # Two threads: the default waiting if it was measured (older raw figures: passive only).
+        pol2 = None if any(b["threads"] == 2 and b["policy"] is None for b in steps_b) else "passive"
         for i, s in enumerate(names):
             for threads, ls in ((1, "-"), (2, "--")):
-                # Two threads: the default waiting if it was measured (older raw figures: passive only).
-                pol2 = None if any(b["threads"] == 2 and b["policy"] is None for b in steps_b) else "passive"
                 pts = sorted((b["particles"], b["us"]) for b in steps_b if b["dim"] == 2 and b["scheme"] == s and b["threads"] == threads
                              and (threads == 1 or b["policy"] == pol2))
                 if pts:
