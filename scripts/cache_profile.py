@@ -22,6 +22,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -73,7 +74,13 @@ def cachegrind(binary, libdir, dx, steps, sets, tmp, tag):
     print(f"[{tag}] {' '.join(cmd[:5])} ... --set time.max_steps={steps}", flush=True)
     p = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=ROOT)
     if p.returncode != 0:
-        sys.exit(f"run failed ({p.returncode}):\n{p.stderr[-2000:]}")
+        hint = ""
+        if "unhandled instruction" in p.stderr or p.returncode == -signal.SIGILL:
+            # valgrind 3.19 decodes no AVX-512: a -march=native build on an AVX-512 host stops at its first one.
+            hint = ("\nvalgrind cannot decode an instruction of this build (AVX-512 from -march=native?). Profile a "
+                    "build without it, e.g. cmake -S . -B build-v3 -DCMAKE_BUILD_TYPE=Release -DMENISCUS_NATIVE=OFF "
+                    "-DCMAKE_CXX_FLAGS=-march=x86-64-v3 && cmake --build build-v3 --target meniscus, then --build build-v3")
+        sys.exit(f"run failed ({p.returncode}):\n{p.stderr[-2000:]}{hint}")
     summary = json.load(open(os.path.join(run_dir, "summary.json")))
     events, fn, per = None, None, collections.defaultdict(lambda: [0, 0, 0])
     with open(out) as f:
