@@ -67,6 +67,38 @@ void BM_NeighbourBuild(benchmark::State& st) {
   st.counters["ns_per_particle"] = benchmark::Counter(1e-9 * xs.size(), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+// A Verlet rebuild between two Morton reorders, as a run does it: particles sorted on the reordering
+// grid (cells of 1.15 support radii, the default skin's), then each moved by up to range(1) percent
+// of dx along every axis (some change cells, and their rows come out of order), and the list built
+// for a 4% skin on the reordering grid, j only.
+template <int D>
+void BM_VerletRebuild(benchmark::State& st) {
+  Domain<D> dom;
+  double dx;
+  auto x = points<D>(st.range(0), false, dom, dx);
+  const double support = 3 * 1.3 * dx;
+  NeighbourSearch<D> ordering(dom, support * 1.15);
+  auto perm = ordering.morton_order(x.data(), static_cast<Index>(x.size()));
+  std::vector<Vec<D>> xs(x.size());
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-0.01 * st.range(1) * dx, 0.01 * st.range(1) * dx);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    xs[i] = x[perm[i]];
+    for (int k = 0; k < D; ++k) xs[i][k] += u(rng);
+    dom.wrap(xs[i]);
+  }
+  NeighbourSearch<D> ns(dom, support * 1.04, ordering.radius());
+  NeighbourList<D> verlet;
+  ns.build(xs.data(), static_cast<Index>(xs.size()), verlet, false);
+  for (auto _ : st) {
+    ns.build(xs.data(), static_cast<Index>(xs.size()), verlet, false);
+    benchmark::DoNotOptimize(verlet.j.data());
+  }
+  st.counters["particles"] = static_cast<double>(xs.size());
+  st.counters["candidates"] = static_cast<double>(verlet.pairs()) / xs.size();
+  st.counters["ns_per_particle"] = benchmark::Counter(1e-9 * xs.size(), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 // What a step pays between full builds: the pairs inside the support selected from a Verlet list
 // built with `skin` (range 2, in percent of the support radius).
 template <int D>
@@ -247,6 +279,8 @@ BENCHMARK(BM_Step<3>)->ArgsProduct({{0, 1}, {100000}, {1, 2}})->Unit(benchmark::
 BENCHMARK(BM_NeighbourSelect<2>)->ArgsProduct({{10000, 100000}, {5, 15}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourSelect<3>)->ArgsProduct({{100000}, {5, 15}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourBuild<2>)->ArgsProduct({{10000, 100000, 1000000}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VerletRebuild<2>)->ArgsProduct({{10000, 100000}, {0, 10, 50}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VerletRebuild<3>)->ArgsProduct({{100000}, {0, 10, 50}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourBuild<3>)->ArgsProduct({{10000, 100000, 1000000}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -309,7 +309,7 @@ def measure(a):
     loads = []  # (what, load before, load after)
 
     # ---- Google Benchmark: full step per scheme at 1e4 / 1e5 (1 and 2 threads), neighbour build.
-    steps_b, nb_b, sel_b, bw_b, bench_cmds, bench_ctx = [], [], [], [], [], {}
+    steps_b, nb_b, sel_b, reb_b, bw_b, bench_cmds, bench_ctx = [], [], [], [], [], [], {}
     if not a.no_bench:
         # The machine's memory bandwidth with one and two threads (the ceiling of the passes that
         # stream pair arrays), three repetitions each, every one kept.
@@ -341,6 +341,7 @@ def measure(a):
             groups.append(("neighbour build, one thread, uniform", r"^BM_NeighbourBuild<2>/10000/0/" if a.quick else
                            r"^BM_NeighbourBuild<(2>/[0-9]+|3>/(10000|100000))/0/", True, None))
         groups.append(("pair selection from a Verlet list, one thread", r"^BM_NeighbourSelect<2>/" if a.quick else r"^BM_NeighbourSelect<", True, None))
+        groups.append(("Verlet rebuild between reorders, one thread", r"^BM_VerletRebuild<2>/10000/" if a.quick else r"^BM_VerletRebuild<", True, None))
         for what, filt, one, policy in groups:
             bs, ctx, la0, la1, shown = bench(filt, one, policy)
             bench_ctx = ctx or bench_ctx
@@ -349,6 +350,10 @@ def measure(a):
             for b in bs:
                 if b["name"].startswith("BM_Step"):
                     steps_b.append(dict(parse_step(b), policy=policy))
+                elif b["name"].startswith("BM_VerletRebuild"):
+                    parts = b["name"].split("/")
+                    reb_b.append(dict(dim=int(parts[0][-2]), particles=int(b["particles"]), moved=int(parts[2]) / 100,
+                                      candidates=b["candidates"], ns=b["ns_per_particle"]))
                 elif b["name"].startswith("BM_NeighbourSelect"):
                     parts = b["name"].split("/")
                     sel_b.append(dict(dim=int(parts[0][-2]), particles=int(b["particles"]), skin=int(parts[2]) / 100,
@@ -475,7 +480,7 @@ def measure(a):
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, bw_b=bw_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
+    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, reb_b=reb_b, bw_b=bw_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
 
 
 def main():
@@ -526,6 +531,7 @@ def main():
     for b in steps_b:  # raw figures from before the policy was stored: two threads ran passive only
         b.setdefault("policy", "passive" if b["threads"] == 2 else None)
     sel_b = raw.get("sel_b", [])
+    reb_b = raw.get("reb_b", [])
     bw_b = raw.get("bw_b", [])  # raw figures older than BM_MemoryBandwidth: none
     # Two threads over one for each memory-bandwidth kernel, from the fastest repetition of each.
     bw_best = {}
@@ -847,6 +853,17 @@ def main():
               "| dim | particles | skin | candidates/particle | neighbours/particle | ns per particle |", "|---|---|---|---|---|---|"]
         for b in sel_b:
             L.append(f"| {b['dim']} | {b['particles']} | {b['skin']:.2f} | {b['candidates']:.1f} | {b['neighbours']:.1f} | {b['ns']:.0f} |")
+        L += [""]
+
+    if reb_b:
+        L += ["## Verlet rebuild between reorders (Google Benchmark `BM_VerletRebuild`, one thread)", "",
+              "What a run's full build costs: particles in Morton order of the reordering grid (cells of 1.15 support radii), "
+              "then each moved by up to the given fraction of dx along every axis, and the j-only Verlet list (4% skin) built on "
+              "that grid. Unmoved, every row comes out sorted; a moved particle that changed cells puts its rows out of order, "
+              "and they are sorted back.", "",
+              "| dim | particles | moved, dx | candidates/particle | ns per particle |", "|---|---|---|---|---|"]
+        for b in reb_b:
+            L.append(f"| {b['dim']} | {b['particles']} | {b['moved']:.2f} | {b['candidates']:.1f} | {b['ns']:.0f} |")
         L += [""]
 
     if mem:

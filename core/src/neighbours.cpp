@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <type_traits>
@@ -24,21 +25,22 @@ std::size_t NeighbourList<D>::bytes() const {
 }
 
 template <int D>
-NeighbourSearch<D>::NeighbourSearch(const Domain<D>& domain, double radius) : domain_(domain) {
-  set_radius(radius);
+NeighbourSearch<D>::NeighbourSearch(const Domain<D>& domain, double radius, double min_cell) : domain_(domain) {
+  set_radius(radius, min_cell);
 }
 
 template <int D>
-void NeighbourSearch<D>::set_radius(double radius) {
+void NeighbourSearch<D>::set_radius(double radius, double min_cell) {
   if (!(radius > 0)) throw std::invalid_argument("neighbour radius must be positive");
   radius_ = radius;
+  const double cell = std::max(radius, min_cell);
   const Domain<D>& domain = domain_;
   any_periodic_ = false;
   const Vec<D> L = domain.length();
   for (int k = 0; k < D; ++k) {
     if (domain.periodic[k] && radius > 0.5 * L[k] * (1 + 1e-12))
       throw std::invalid_argument("neighbour radius exceeds half the periodic box length");
-    nc_[k] = std::max(1, static_cast<int>(std::floor(L[k] / radius)));
+    nc_[k] = std::max(1, static_cast<int>(std::floor(L[k] / cell)));
     // Keep the grid bounded for huge open domains: cells only grow, which stays exact.
     nc_[k] = std::min(nc_[k], 1 << 20);
     cell_size_[k] = L[k] / nc_[k];
@@ -85,6 +87,26 @@ std::array<int, D> NeighbourSearch<D>::cell_of(const Vec<D>& x) const {
 // GCC 12 warns that _mm512_sqrt_pd's own undefined pass-through operand "may be used uninitialized".
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// What every row of a chunk shares, broadcast once per chunk: the box's minimum-image constants and
+// the radii. (Passed as the domain, they were reloaded and broadcast again for every row: the
+// stores to the list might alias it.)
+template <int D>
+struct SelectConsts {
+  __m512d len[D], half[D], nhalf[D], r2m, r2in;
+  bool periodic[D];
+  SelectConsts(const Domain<D>& dom, double r2_max, double r2_in) {
+    for (int q = 0; q < D; ++q) {
+      const double L = dom.hi[q] - dom.lo[q];
+      len[q] = _mm512_set1_pd(L);
+      half[q] = _mm512_set1_pd(0.5 * L);
+      nhalf[q] = _mm512_set1_pd(-0.5 * L);
+      periodic[q] = dom.periodic[q];
+    }
+    r2m = _mm512_set1_pd(r2_max);
+    r2in = _mm512_set1_pd(r2_in);
+  }
+};
+
 // One row of select(), eight candidates at a time: x_j gathered, r^2 summed in the scalar loop's
 // order (d0^2 + d1^2 [+ d2^2], no FMA: this file is built without contraction) and the minimum
 // image applied as the scalar Domain::separation does, so the pairs and r are bit-identical to it.
@@ -94,26 +116,24 @@ std::array<int, D> NeighbourSearch<D>::cell_of(const Vec<D>& x) const {
 // written by another thread) the store is masked to exactly the pairs. (A compress straight to
 // memory is slow on some CPUs; masked stores everywhere cost 15% at 1e5 particles.)
 //
+// `vtotal` is the Verlet list's size: every entry below it is a particle index (build() leaves no
+// gaps), so eight indices read from k on are safe to load positions with while k + 8 <= vtotal.
+//
 // Banded: the pairs closer than sqrt(r2_in) go to the row (oj, orr at w), the others inside the
 // radius to the thread's buffer (bj, br at *o, 8 slots of slack), for the caller to append.
 template <int D, bool Banded = false>
 [[gnu::always_inline]] static inline Index select_row_avx512(const Vec<D>* x, const Vec<D>& xi, const Index* vj, Index kb, Index ke, bool wrap_row,
-                                      const Domain<D>& dom, double r2_max, Index* oj, double* orr, Index w,
-                                      Index limit, double r2_in = 0, Index* bj = nullptr, double* br = nullptr,
+                                      const SelectConsts<D>& cs, Index* oj, double* orr, Index w,
+                                      Index limit, Index vtotal, Index* bj = nullptr, double* br = nullptr,
                                       Index* o = nullptr) {
   static_assert(sizeof(Vec<D>) == D * sizeof(double), "positions must be D packed doubles");
   const double* const xb = x[0].data();
-  __m512d xiv[D], len[D], half[D], nhalf[D];
+  __m512d xiv[D];
   bool per[D];
   for (int q = 0; q < D; ++q) {
     xiv[q] = _mm512_set1_pd(xi[q]);
-    const double L = dom.hi[q] - dom.lo[q];
-    len[q] = _mm512_set1_pd(L);
-    half[q] = _mm512_set1_pd(0.5 * L);
-    nhalf[q] = _mm512_set1_pd(-0.5 * L);
-    per[q] = wrap_row && dom.periodic[q];
+    per[q] = wrap_row && cs.periodic[q];
   }
-  const __m512d r2m = _mm512_set1_pd(r2_max);
   const __m256i dim = _mm256_set1_epi32(D);
   for (Index k = kb; k < ke; k += 8) {
     const Index left = ke - k;
@@ -125,15 +145,21 @@ template <int D, bool Banded = false>
     __m512d xs[D];
     if constexpr (D == 2) {
       // Eight 16-byte loads, then even / odd lanes: plain loads keep more misses in flight than a
-      // gather does once the positions outgrow the L2 cache (1e5 particles and up). Lanes past the
-      // row read x[0] (their index is zero) and are masked off below.
+      // gather does once the positions outgrow the L2 cache (1e5 particles and up). The indices
+      // are read from the list itself (a copy through the stack cost 10% of select): lanes past
+      // the row read the next row's particles, masked off below; only the list's last eight
+      // entries go through the masked copy (its zero lanes read x[0]).
       alignas(32) Index jv[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(jv), jj);
+      const Index* jp = vj + k;
+      if (k + 8 > vtotal) {
+        _mm256_store_si256(reinterpret_cast<__m256i*>(jv), jj);
+        jp = jv;
+      }
       auto quad = [&](int b) {
-        __m512d a = _mm512_zextpd128_pd512(_mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jv[b])));
-        a = _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jv[b + 1])), 1);
-        a = _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jv[b + 2])), 2);
-        return _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jv[b + 3])), 3);
+        __m512d a = _mm512_zextpd128_pd512(_mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b])));
+        a = _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b + 1])), 1);
+        a = _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b + 2])), 2);
+        return _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b + 3])), 3);
       };
       const __m512d lo4 = quad(0), hi4 = quad(4);
       xs[0] = _mm512_permutex2var_pd(lo4, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), hi4);
@@ -146,16 +172,16 @@ template <int D, bool Banded = false>
     for (int q = 0; q < D; ++q) {
       __m512d d = _mm512_sub_pd(xiv[q], xs[q]);
       if (per[q]) {
-        const __mmask8 above = _mm512_cmp_pd_mask(d, half[q], _CMP_GT_OQ);
-        const __mmask8 below = _mm512_cmp_pd_mask(d, nhalf[q], _CMP_LT_OQ);
-        d = _mm512_mask_sub_pd(d, above, d, len[q]);
-        d = _mm512_mask_add_pd(d, below, d, len[q]);
+        const __mmask8 above = _mm512_cmp_pd_mask(d, cs.half[q], _CMP_GT_OQ);
+        const __mmask8 below = _mm512_cmp_pd_mask(d, cs.nhalf[q], _CMP_LT_OQ);
+        d = _mm512_mask_sub_pd(d, above, d, cs.len[q]);
+        d = _mm512_mask_add_pd(d, below, d, cs.len[q]);
       }
       r2 = q == 0 ? _mm512_mul_pd(d, d) : _mm512_add_pd(r2, _mm512_mul_pd(d, d));
     }
-    __mmask8 in = _mm512_cmp_pd_mask(r2, r2m, _CMP_LT_OQ) & valid;
+    __mmask8 in = _mm512_cmp_pd_mask(r2, cs.r2m, _CMP_LT_OQ) & valid;
     if constexpr (Banded) {
-      const __mmask8 inner = _mm512_cmp_pd_mask(r2, _mm512_set1_pd(r2_in), _CMP_LT_OQ) & in;
+      const __mmask8 inner = _mm512_cmp_pd_mask(r2, cs.r2in, _CMP_LT_OQ) & in;
       const __mmask8 outer = in & static_cast<__mmask8>(~inner);
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(bj + *o), _mm256_maskz_compress_epi32(outer, jj));
       _mm512_storeu_pd(br + *o, _mm512_sqrt_pd(_mm512_maskz_compress_pd(outer, r2)));
@@ -228,6 +254,21 @@ template <int D>
 #pragma GCC diagnostic pop
 #endif
 
+// Sorts a[0..n) by insertion while it takes at most `budget` moves, and says whether it finished:
+// linear for a row that is sorted but for the few particles that changed cells since the last
+// reorder. (A row far from sorted is left permuted, for std::sort.)
+static bool insertion_sort_bounded(Index* a, Index n, Index budget) {
+  for (Index k = 1; k < n; ++k) {
+    const Index v = a[k];
+    Index p = k;
+    for (; p > 0 && a[p - 1] > v; --p) a[p] = a[p - 1];
+    a[p] = v;
+    budget -= k - p;
+    if (budget < 0) return false;
+  }
+  return true;
+}
+
 template <int D>
 void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, bool pair_data) {
   std::array<long, D> stride;
@@ -278,37 +319,62 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
     std::array<Vec<D>, 27> shifts;
     std::vector<Index> order, tj;
     std::vector<double> tr;
+    // The neighbouring cells of the previous particle's cell: particles in Morton order come a
+    // cell at a time, so most rows reuse them.
+    Index last_cell = -1;
+    auto first_item = [&](int c) {
+      return cell_start_[c + 1] > cell_start_[c] ? cell_items_[cell_start_[c]] : std::numeric_limits<Index>::max();
+    };
+    int ncell = 0;
+    std::size_t candidates = 0;
     for (Index i = b.begin; i < b.end; ++i) {
       const Index before = bw;
       // Neighbouring cells with the periodic image shift of each, so the inner loop needs no
       // minimum-image branches. Axes with fewer than 3 periodic cells would visit a cell twice:
       // there the cells are deduplicated and the minimum image is taken per pair instead.
-      const auto ci = cell_of(x[i]);
-      int ncell = 0;
-      int total = 1;
-      for (int k = 0; k < D; ++k) total *= 3;
-      std::size_t candidates = 0;
-      for (int o = 0; o < total; ++o) {
-        int rem = o;
-        long lin = 0;
-        bool ok = true;
-        Vec<D> shift = Vec<D>::Zero();
-        for (int k = 0; k < D; ++k) {
-          int ck = ci[k] + (rem % 3) - 1;
-          rem /= 3;
-          if (ck < 0 || ck >= nc_[k]) {
-            if (!domain_.periodic[k]) { ok = false; break; }
-            shift[k] = ck < 0 ? -L[k] : L[k];
-            ck = (ck + nc_[k]) % nc_[k];
+      if (particle_cell_[i] != last_cell) {
+        last_cell = particle_cell_[i];
+        const auto ci = cell_of(x[i]);
+        ncell = 0;
+        int total = 1;
+        for (int k = 0; k < D; ++k) total *= 3;
+        candidates = 0;
+        for (int o = 0; o < total; ++o) {
+          int rem = o;
+          long lin = 0;
+          bool ok = true;
+          Vec<D> shift = Vec<D>::Zero();
+          for (int k = 0; k < D; ++k) {
+            int ck = ci[k] + (rem % 3) - 1;
+            rem /= 3;
+            if (ck < 0 || ck >= nc_[k]) {
+              if (!domain_.periodic[k]) { ok = false; break; }
+              shift[k] = ck < 0 ? -L[k] : L[k];
+              ck = (ck + nc_[k]) % nc_[k];
+            }
+            lin += ck * stride[k];
           }
-          lin += ck * stride[k];
+          if (!ok) continue;
+          const int c = static_cast<int>(lin);
+          if (small_periodic && std::find(cells.begin(), cells.begin() + ncell, c) != cells.begin() + ncell) continue;
+          cells[ncell] = c;
+          shifts[ncell++] = shift;
+          candidates += static_cast<std::size_t>(cell_start_[c + 1] - cell_start_[c]);
         }
-        if (!ok) continue;
-        const int c = static_cast<int>(lin);
-        if (small_periodic && std::find(cells.begin(), cells.begin() + ncell, c) != cells.begin() + ncell) continue;
-        cells[ncell] = c;
-        shifts[ncell++] = shift;
-        candidates += static_cast<std::size_t>(cell_start_[c + 1] - cell_start_[c]);
+        // Cells by their first particle: in Morton order of this grid each cell's particles are a
+        // run of consecutive indices, so the row comes out sorted and needs no sort below.
+        for (int q = 1; q < ncell; ++q) {
+          const int c = cells[q];
+          const Vec<D> sh = shifts[q];
+          const Index key = first_item(c);
+          int p = q;
+          for (; p > 0 && first_item(cells[p - 1]) > key; --p) {
+            cells[p] = cells[p - 1];
+            shifts[p] = shifts[p - 1];
+          }
+          cells[p] = c;
+          shifts[p] = sh;
+        }
       }
       // Room for self plus every candidate, so the candidate loop writes without a capacity check.
       // (+8: the vector loop stores eight slots at a time.)
@@ -346,10 +412,13 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
         for (Index k = bw + 1; k < w; ++k) br[k] = std::sqrt(br[k]);
       // Rows ordered by neighbour index (self first): the sums then do not depend on the cell
       // grid, so a larger h_factor elsewhere in the scheme leaves other equations bit-identical.
+      // With the cells visited by first index (above), a row is out of order only where particles
+      // changed cells since the last reorder, or where this grid is not the reordering's.
       const Index cnt = w - before;
-      if (cnt > 2 && !pair_data) {
-        std::sort(bj + before + 1, bj + w);
-      } else if (cnt > 2) {
+      const bool sorted = cnt <= 2 || std::is_sorted(bj + before + 1, bj + w);
+      if (!sorted && !pair_data) {
+        if (!insertion_sort_bounded(bj + before + 1, cnt - 1, 2 * cnt)) std::sort(bj + before + 1, bj + w);
+      } else if (!sorted) {
         order.resize(cnt - 1);
         for (Index q = 0; q < cnt - 1; ++q) order[q] = before + 1 + q;
         std::sort(order.begin(), order.end(), [&](Index a, Index c) { return bj[a] < bj[c]; });
@@ -430,6 +499,10 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
     const Index w0 = w;
     // The end of this chunk's room: the rows of the next chunk start there (another thread's).
     [[maybe_unused]] const Index limit = ie < n ? voff[ie] : static_cast<Index>(room);
+    [[maybe_unused]] const Index vtotal = static_cast<Index>(room);
+#ifdef MENISCUS_SELECT_AVX512
+    const SelectConsts<D> cs(dom, r2_max, R2_in);
+#endif
     for (Index i = ib; i < ie; ++i) {
       const Vec<D> xi = x[i];
       ooff[i] = w;
@@ -454,8 +527,8 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
         br = band->r.data();
       }
 #ifdef MENISCUS_SELECT_AVX512
-      if constexpr (Banded) w = select_row_avx512<D, true>(x, xi, vj, kb, ke, wrap_row, dom, r2_max, oj, orr, w, limit, R2_in, bj, br, &o);
-      else w = select_row_avx512<D>(x, xi, vj, kb, ke, wrap_row, dom, r2_max, oj, orr, w, limit);
+      if constexpr (Banded) w = select_row_avx512<D, true>(x, xi, vj, kb, ke, wrap_row, cs, oj, orr, w, limit, vtotal, bj, br, &o);
+      else w = select_row_avx512<D>(x, xi, vj, kb, ke, wrap_row, cs, oj, orr, w, limit, vtotal);
 #else
       // The Verlet list streams from L3 or memory (the passes between two selects evict it), and
       // waiting on it was a third of the loop: fetch 1 kB ahead.

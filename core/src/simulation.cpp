@@ -611,8 +611,8 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
                    "particles stay fixed but take p and rho from the fluid equations", file, S_.scheme_name);
   }
   resolved["walls"] = walls_resolved;
-  S_.set_skin(S_.skin);
   S_.ordering = std::make_unique<NeighbourSearch<D>>(S_.search_domain, radius * (1 + S_.skin));
+  S_.set_skin(S_.skin);
   for (double hc : class_h) S_.nl.classes.push_back({hc, S_.kernel->support_factor() * hc, {}, {}, {}});
   S_.class_used.assign(class_h.size(), false);
   for (auto& e : S_.equations)
@@ -975,8 +975,11 @@ void Simulation<D>::tune_skin() {
 template <int D>
 void Simulation<D>::set_skin(double s) {
   skin = s;
-  if (search) search->set_radius(support_radius * (1 + skin));
-  else search = std::make_unique<NeighbourSearch<D>>(search_domain, support_radius * (1 + skin));
+  // On the reordering's grid while the list radius fits its cells: the rows of a full build then
+  // come out sorted (see build()), which saves more than the wider cells' extra candidates cost.
+  const double min_cell = ordering && reorder_every > 0 ? ordering->radius() : 0;
+  if (search) search->set_radius(support_radius * (1 + skin), min_cell);
+  else search = std::make_unique<NeighbourSearch<D>>(search_domain, support_radius * (1 + skin), min_cell);
 }
 
 template <int D>

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <random>
 #include <limits>
 #include <set>
@@ -13,12 +14,17 @@ using namespace meniscus;
 namespace {
 
 template <int D>
-void compare_with_brute_force(const Domain<D>& dom, double radius, std::vector<Vec<D>> x) {
+void compare_with_brute_force(const Domain<D>& dom, double radius, std::vector<Vec<D>> x, double min_cell = 0) {
   for (auto& p : x) dom.wrap(p);
   const Index n = static_cast<Index>(x.size());
-  NeighbourSearch<D> ns(dom, radius);
+  NeighbourSearch<D> ns(dom, radius, min_cell);
   NeighbourList<D> nl;
   ns.build(x.data(), n, nl);
+  // The j-only build (a Verlet list) has the same rows.
+  NeighbourList<D> verlet;
+  ns.build(x.data(), n, verlet, false);
+  EXPECT_EQ(verlet.offsets, nl.offsets);
+  EXPECT_EQ(verlet.j, nl.j);
   ASSERT_EQ(nl.particles(), n);
   std::size_t brute_pairs = 0;
   for (Index i = 0; i < n; ++i) {
@@ -128,6 +134,33 @@ TEST(NeighbourSearch, MortonOrderIsAPermutationAndGroupsCells) {
   }
   EXPECT_LT(gap_sorted, 0.25 * gap_random);
 }
+
+// A run builds its Verlet list on the Morton reordering's grid (cells wider than the list radius):
+// particles in that grid's order give rows sorted with no sort, and particles moved since (a few, or
+// all by more than a cell) must be sorted back. Each case against brute force.
+template <int D>
+void reordering_grid_matches_brute_force(std::array<bool, D> periodic, int n, unsigned seed) {
+  Domain<D> dom;
+  dom.periodic = periodic;
+  const double radius = 0.1, cell = 0.13;
+  auto x = random_points<D>(dom, n, seed);
+  const NeighbourSearch<D> ordering(dom, cell);
+  const auto perm = ordering.morton_order(x.data(), static_cast<Index>(n));
+  std::vector<Vec<D>> xs(n);
+  for (int i = 0; i < n; ++i) xs[i] = x[perm[i]];
+  std::mt19937 rng(seed + 1);
+  for (double move : {0.0, 0.02, 0.3}) {
+    SCOPED_TRACE(::testing::Message() << "moved by up to " << move);
+    std::uniform_real_distribution<double> u(-move, move);
+    auto y = xs;
+    for (auto& p : y)
+      for (int k = 0; k < D; ++k) p[k] += u(rng);
+    compare_with_brute_force<D>(dom, radius, y, cell);
+  }
+}
+
+TEST(NeighbourSearch, BuildOnTheReorderingGridMatchesBruteForce2D) { reordering_grid_matches_brute_force<2>({true, false}, 900, 41); }
+TEST(NeighbourSearch, BuildOnTheReorderingGridMatchesBruteForce3D) { reordering_grid_matches_brute_force<3>({true, true, false}, 1500, 42); }
 
 TEST(NeighbourSearch, RadiusAboveHalfPeriodicBoxIsRefused) {
   Domain<2> dom;

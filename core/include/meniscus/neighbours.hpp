@@ -61,11 +61,14 @@ struct NeighbourList {
 template <int D>
 class NeighbourSearch {
  public:
-  // Cells are at least `radius` wide; `radius` must not exceed half a periodic box length.
-  NeighbourSearch(const Domain<D>& domain, double radius);
+  // Cells are at least `radius` (and `min_cell`) wide; `radius` must not exceed half a periodic box
+  // length. Cells as wide as another search's give its grid exactly (same domain): particles in
+  // that search's Morton order then fill each cell with consecutive indices, and build() finds the
+  // rows already sorted.
+  NeighbourSearch(const Domain<D>& domain, double radius, double min_cell = 0);
   // A new radius (cell grid) for the same domain; the work buffers are kept, so a retuned Verlet
   // skin does not reallocate (and page-fault) everything the build uses.
-  void set_radius(double radius);
+  void set_radius(double radius, double min_cell = 0);
 
   // Fills offsets, j, r (and x, domain, wrap) of `out` for pairs closer than the radius. Each particle's row is the
   // particle itself, then its neighbours by increasing index (independent of threads and cells).
