@@ -907,9 +907,33 @@ void Simulation<D>::refresh_neighbours() {
     if (!rebuild) {
       // Pairs can only enter the support once some particle has moved half the skin.
       const double limit2 = std::pow(0.5 * skin * support_radius, 2);
+      // The largest displacement since the build, by minimum image, from plain arrays with the
+      // image shift as selects: the loop vectorises (through Domain::separation it took one
+      // particle at a time, with branches, 2% of a wcsph step). Only the rebuild schedule depends
+      // on it, not the pairs.
+      static_assert(sizeof(Vec<D>) == D * sizeof(double), "positions must be D packed doubles");
+      const double* const xa = x[0].data();
+      const double* const xb = x_built[0].data();
+      double L[D];
+      bool per[D];
+      for (int k = 0; k < D; ++k) {
+        L[k] = domain.hi[k] - domain.lo[k];
+        per[k] = domain.periodic[k];
+      }
       double worst = 0;
-#pragma omp parallel for schedule(static) reduction(max : worst)
-      for (Index i = 0; i < n; ++i) worst = std::max(worst, domain.separation(x[i], x_built[i]).squaredNorm());
+#pragma omp parallel for simd schedule(static) reduction(max : worst)
+      for (Index i = 0; i < n; ++i) {
+        double s = 0;
+        for (int k = 0; k < D; ++k) {
+          double d = xa[D * i + k] - xb[D * i + k];
+          if (per[k]) {
+            d = d > 0.5 * L[k] ? d - L[k] : d;
+            d = d < -0.5 * L[k] ? d + L[k] : d;
+          }
+          s += d * d;
+        }
+        worst = std::max(worst, s);
+      }
       rebuild = worst >= limit2;
       moved_max = std::sqrt(worst);
     }
