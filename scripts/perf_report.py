@@ -407,14 +407,18 @@ def measure(a):
         la0 = loadavg()
         # Two threads with passive waiting only: with libgomp's default spinning, a second thread on
         # a loaded 2-core machine makes the runs 10x slower and the comparison pure noise.
+        # Alternated, best of each kind: on this VM two runs of the same kind differed by up to 18%
+        # (8.54 and 10.1 s without output), four times the 5% being judged, so a third pair, and
+        # more with --repeat.
+        out_reps = 2 if a.quick else max(3, repeat)
         for threads, policy in ((1, None), (2, "passive")):
             res = {"none": [], "every100": []}
-            for k in range(2):  # alternate, best of two each
+            for k in range(out_reps):
                 res["none"].append(run("scenes/square_droplet.json", base_sets + NO_OUTPUT, threads, tmp, f"out_none_{threads}_{k}", policy))
                 res["every100"].append(run("scenes/square_droplet.json", base_sets + [f"output.every={out_every:.6g}"], threads, tmp,
                                            f"out_every_{threads}_{k}", policy))
             outp.append(((threads, policy), res))
-        loads.append((f"output overhead runs (square droplet, {n_steps} steps, 1 thread and 2 threads passive, 2 repeats)", la0, loadavg()))
+        loads.append((f"output overhead runs (square droplet, {n_steps} steps, 1 thread and 2 threads passive, {out_reps} repeats)", la0, loadavg()))
 
         # (c) scaling: the target case at N = 1e4, 1e5, 1e6: one thread, two threads as they come
         # (OMP_WAIT_POLICY unset) and two threads with OMP_WAIT_POLICY=passive. The step counts are
@@ -632,13 +636,13 @@ def main():
         if none and every:
             walls = [r["wall_s"] for r in res["none"] + res["every100"] if r.get("wall_s")]
             ov.append(dict(threads=threads, policy=policy, none=none, every=every, extra=every["wall_s"] / none["wall_s"] - 1,
-                           spread=max(walls) / min(walls) - 1,
+                           spread=max(walls) / min(walls) - 1, runs=len(walls),
                            timer=every["timings_s"].get("output", 0) / every["loop_s"], outputs=every["_series_rows"]))
     for o in ov:
         targets.append((f"output every 100 steps <= {T_OUTPUT:.0%} extra wall time ({cfg_label(o['threads'], o['policy'])})",
                         f"{o['extra']:+.1%} (output timer: {o['timer']:.1%} of the loop)", verdict(o["extra"] <= T_OUTPUT),
                         f"square droplet, {o['none']['particles']} particles, {o['every']['steps']} steps, {o['outputs']} outputs incl. t = 0; "
-                        f"spread of the 4 runs (max/min - 1): {o['spread']:.0%}" + (", larger than the difference: noise" if o["spread"] > abs(o["extra"]) else "")))
+                        f"spread of the {o['runs']} runs (max/min - 1): {o['spread']:.0%}" + (", larger than the difference: noise" if o["spread"] > abs(o["extra"]) else "")))
 
     # 6. PySPH.
     py = None
@@ -911,7 +915,7 @@ def main():
               f"`scenes/square_droplet.json` (the default scene, {ov[0]['none']['particles']} particles), `time.max_steps` fixed; "
               f"no output (`--set output.vtk=false --set output.every=1e9`) against output every 100 steps (`output.every` = 100 x "
               f"the mean dt of a probe run = {out_every:.4g} s, ParaView .vtu snapshots + series.csv + metrics + the healthy-state copy). "
-              "Best of two alternating runs each; wall_s of summary.json (includes waiting for the background snapshot writer).", "",
+              f"Best of {ov[0]['runs'] // 2} alternating runs each; wall_s of summary.json (includes waiting for the background snapshot writer).", "",
               "| threads | wall s, no output | wall s, every 100 steps | outputs | extra wall time | output timer / loop | loads |", "|---|---|---|---|---|---|---|"]
         for o in ov:
             L.append(f"| {cfg_label(o['threads'], o['policy'])} | {o['none']['wall_s']:.3g} | {o['every']['wall_s']:.3g} | {o['outputs']} | {o['extra']:+.1%} | "
