@@ -842,33 +842,34 @@ def main():
                      f"{f'{bw_ratio[k]:.2f}x' if k in bw_ratio else ''} |")
         L += [""]
 
+    def table(title, intro, cols, rows):
+        # A Google Benchmark section: heading, what was measured, one row per case.
+        return ([f"## {title}", "", intro, "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)] +
+                ["| " + " | ".join(r) + " |" for r in rows] + [""])
+
     if nb_b:
-        L += ["## Neighbour list build (Google Benchmark `BM_NeighbourBuild`, one thread)", "",
-              "Jittered lattice in a periodic unit box, support radius 3 x 1.3 dx (no Verlet skin), Morton-sorted input.", "",
-              "| dim | particles | distribution | neighbours/particle | ns per particle |", "|---|---|---|---|---|"]
-        for b in nb_b:
-            L.append(f"| {b['dim']} | {b['particles']} | {'droplet' if b['droplet'] else 'uniform'} | {b['neighbours']:.1f} | {b['ns']:.0f} |")
-        L += [""]
+        L += table("Neighbour list build (Google Benchmark `BM_NeighbourBuild`, one thread)",
+                   "Jittered lattice in a periodic unit box, support radius 3 x 1.3 dx (no Verlet skin), Morton-sorted input.",
+                   ["dim", "particles", "distribution", "neighbours/particle", "ns per particle"],
+                   [(str(b["dim"]), str(b["particles"]), "droplet" if b["droplet"] else "uniform", f"{b['neighbours']:.1f}", f"{b['ns']:.0f}")
+                    for b in nb_b])
 
     if sel_b:
-        L += ["## Pair selection (Google Benchmark `BM_NeighbourSelect`, one thread)", "",
-              "What a step pays between full builds: the pairs inside the support (3 x 1.3 dx) selected from a j-only Verlet "
-              "list built with the given skin, on a jittered (disordered) lattice in a periodic unit box.", "",
-              "| dim | particles | skin | candidates/particle | neighbours/particle | ns per particle |", "|---|---|---|---|---|---|"]
-        for b in sel_b:
-            L.append(f"| {b['dim']} | {b['particles']} | {b['skin']:.2f} | {b['candidates']:.1f} | {b['neighbours']:.1f} | {b['ns']:.0f} |")
-        L += [""]
+        L += table("Pair selection (Google Benchmark `BM_NeighbourSelect`, one thread)",
+                   "What a step pays between full builds: the pairs inside the support (3 x 1.3 dx) selected from a j-only Verlet "
+                   "list built with the given skin, on a jittered (disordered) lattice in a periodic unit box.",
+                   ["dim", "particles", "skin", "candidates/particle", "neighbours/particle", "ns per particle"],
+                   [(str(b["dim"]), str(b["particles"]), f"{b['skin']:.2f}", f"{b['candidates']:.1f}", f"{b['neighbours']:.1f}", f"{b['ns']:.0f}")
+                    for b in sel_b])
 
     if reb_b:
-        L += ["## Verlet rebuild between reorders (Google Benchmark `BM_VerletRebuild`, one thread)", "",
-              "What a run's full build costs: particles in Morton order of the reordering grid (cells of 1.15 support radii), "
-              "then each moved by up to the given fraction of dx along every axis, and the j-only Verlet list (4% skin) built on "
-              "that grid. Unmoved, every row comes out sorted; a moved particle that changed cells puts its rows out of order, "
-              "and they are sorted back.", "",
-              "| dim | particles | moved, dx | candidates/particle | ns per particle |", "|---|---|---|---|---|"]
-        for b in reb_b:
-            L.append(f"| {b['dim']} | {b['particles']} | {b['moved']:.2f} | {b['candidates']:.1f} | {b['ns']:.0f} |")
-        L += [""]
+        L += table("Verlet rebuild between reorders (Google Benchmark `BM_VerletRebuild`, one thread)",
+                   "What a run's full build costs: particles in Morton order of the reordering grid (cells of 1.15 support radii), "
+                   "then each moved by up to the given fraction of dx along every axis, and the j-only Verlet list (4% skin) built on "
+                   "that grid. Unmoved, every row comes out sorted; a moved particle that changed cells puts its rows out of order, "
+                   "and they are sorted back.",
+                   ["dim", "particles", "moved, dx", "candidates/particle", "ns per particle"],
+                   [(str(b["dim"]), str(b["particles"]), f"{b['moved']:.2f}", f"{b['candidates']:.1f}", f"{b['ns']:.0f}") for b in reb_b])
 
     if mem:
         L += ["## Memory per particle by scheme", "",
