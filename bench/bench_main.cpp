@@ -46,6 +46,15 @@ std::vector<Vec<D>> points(long n, bool droplet, Domain<D>& dom, double& dx) {
   return x;
 }
 
+// The points in the Morton order of `ns`'s cells, as a run reorders them.
+template <int D>
+std::vector<Vec<D>> morton_sorted(const NeighbourSearch<D>& ns, const std::vector<Vec<D>>& x) {
+  const auto perm = ns.morton_order(x.data(), static_cast<Index>(x.size()));
+  std::vector<Vec<D>> xs(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) xs[i] = x[perm[i]];
+  return xs;
+}
+
 template <int D>
 void BM_NeighbourBuild(benchmark::State& st) {
   Domain<D> dom;
@@ -54,9 +63,7 @@ void BM_NeighbourBuild(benchmark::State& st) {
   const double radius = 3 * 1.3 * dx;  // quintic spline, h = 1.3 dx
   NeighbourSearch<D> ns(dom, radius);
   NeighbourList<D> nl;
-  auto perm = ns.morton_order(x.data(), static_cast<Index>(x.size()));
-  std::vector<Vec<D>> xs(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) xs[i] = x[perm[i]];
+  const auto xs = morton_sorted(ns, x);
   ns.build(xs.data(), static_cast<Index>(xs.size()), nl);  // warm-up: first touch of the buffers
   for (auto _ : st) {
     ns.build(xs.data(), static_cast<Index>(xs.size()), nl);
@@ -78,14 +85,12 @@ void BM_VerletRebuild(benchmark::State& st) {
   auto x = points<D>(st.range(0), false, dom, dx);
   const double support = 3 * 1.3 * dx;
   NeighbourSearch<D> ordering(dom, support * 1.15);
-  auto perm = ordering.morton_order(x.data(), static_cast<Index>(x.size()));
-  std::vector<Vec<D>> xs(x.size());
+  auto xs = morton_sorted(ordering, x);
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(-0.01 * st.range(1) * dx, 0.01 * st.range(1) * dx);
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    xs[i] = x[perm[i]];
-    for (int k = 0; k < D; ++k) xs[i][k] += u(rng);
-    dom.wrap(xs[i]);
+  for (auto& p : xs) {
+    for (int k = 0; k < D; ++k) p[k] += u(rng);
+    dom.wrap(p);
   }
   NeighbourSearch<D> ns(dom, support * 1.04, ordering.radius());
   NeighbourList<D> verlet;
@@ -109,9 +114,7 @@ void BM_NeighbourSelect(benchmark::State& st) {
   const double radius = 3 * 1.3 * dx, skin = 0.01 * st.range(1);
   NeighbourSearch<D> ns(dom, radius * (1 + skin));
   NeighbourList<D> verlet, nl;
-  auto perm = ns.morton_order(x.data(), static_cast<Index>(x.size()));
-  std::vector<Vec<D>> xs(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) xs[i] = x[perm[i]];
+  const auto xs = morton_sorted(ns, x);
   ns.build(xs.data(), static_cast<Index>(xs.size()), verlet, false);
   ns.select(xs.data(), static_cast<Index>(xs.size()), verlet, radius, nl);
   for (auto _ : st) {

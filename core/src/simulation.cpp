@@ -907,9 +907,9 @@ void Simulation<D>::refresh_neighbours() {
     if (!rebuild) {
       // Pairs can only enter the support once some particle has moved half the skin.
       const double limit2 = std::pow(0.5 * skin * support_radius, 2);
-      // The largest displacement since the build, by minimum image, from plain arrays with the
-      // image shift as selects: the loop vectorises (through Domain::separation it took one
-      // particle at a time, with branches, 2% of a wcsph step). Only the rebuild schedule depends
+      // The largest displacement since the build, by minimum image, from plain arrays: the loop
+      // vectorises (through Domain::separation on Vec<D> it took one particle at a time, with
+      // branches, 2% of a wcsph step). Only the rebuild schedule depends
       // on it, not the pairs.
       static_assert(sizeof(Vec<D>) == D * sizeof(double), "positions must be D packed doubles");
       const double* const xa = x[0].data();
@@ -926,10 +926,7 @@ void Simulation<D>::refresh_neighbours() {
         double s = 0;
         for (int k = 0; k < D; ++k) {
           double d = xa[D * i + k] - xb[D * i + k];
-          if (per[k]) {
-            d = d > 0.5 * L[k] ? d - L[k] : d;
-            d = d < -0.5 * L[k] ? d + L[k] : d;
-          }
+          if (per[k]) d = Domain<D>::nearest_image(d, L[k]);
           s += d * d;
         }
         worst = std::max(worst, s);
