@@ -39,13 +39,16 @@ template <int D>
 class NeighbourRange {
  public:
   NeighbourRange(const NeighbourList<D>& nl, const typename NeighbourList<D>::Class& c, Index i)
-      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(nl.end(i, c)), xi_(nl.x[i]), wrap_(nl.wrap[i] != 0) {}
+      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(nl.end(i, c)), xi_(nl.x[i]), wrap_(nl.wrap[i] != 0) {
+    if (wrap_) image_ = nl.domain.image();  // the image's constants once per row, not per pair
+  }
   struct iterator {
     const NeighbourRange* r;
     Index k;
     PairView<D> operator*() const {
       const Index j = r->nl_.j[k];
-      return {j, r->nl_.separation(r->wrap_, r->xi_, r->nl_.x[j]), r->nl_.r[k], r->c_.w[k], r->c_.f[k]};
+      const Vec<D> d = r->xi_ - r->nl_.x[j];
+      return {j, r->wrap_ ? r->image_.apply(d) : d, r->nl_.r[k], r->c_.w[k], r->c_.f[k]};
     }
     iterator& operator++() { ++k; return *this; }
     bool operator!=(const iterator& o) const { return k != o.k; }
@@ -59,6 +62,7 @@ class NeighbourRange {
   Index b_, e_;
   Vec<D> xi_;
   bool wrap_;
+  typename Domain<D>::Image image_;
 };
 
 template <int D>

@@ -23,15 +23,32 @@ struct Domain {
 
   Vec<D> length() const { return hi - lo; }
 
+  // The minimum image as a whole vector: per axis d - L where d > L/2, d + L where d < -L/2, with
+  // L/2 = inf on an axis that is not periodic. Built once (per row of a pair loop), applied per pair
+  // with a compare and a blend and no branch: writing the components one at a time cost a store and
+  // a reload through the stack per pair. The same comparisons and sums as nearest_image, so the same
+  // bits (tests: Domain.ImageAgreesWithNearestImage).
+  struct Image {
+    Vec<D> L = Vec<D>::Zero(), half = Vec<D>::Constant(kInf);
+    Vec<D> apply(const Vec<D>& d) const {
+      return (d.array() > half.array()).select(d - L, (d.array() < -half.array()).select(d + L, d));
+    }
+  };
+  Image image() const {
+    Image im;
+    for (int k = 0; k < D; ++k)
+      if (periodic[k]) {
+        im.L[k] = hi[k] - lo[k];
+        im.half[k] = 0.5 * im.L[k];
+      }
+    return im;
+  }
+
   // Separation a - b, wrapped to the nearest periodic image. Positions on periodic axes are kept
   // inside [lo, hi), so a single conditional shift suffices.
-  Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
-    Vec<D> d = a - b;
-    for (int k = 0; k < D; ++k)
-      if (periodic[k]) d[k] = nearest_image(d[k], hi[k] - lo[k]);
-    return d;
-  }
-  // One component of a separation wrapped on a periodic axis of length L.
+  Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const { return image().apply(a - b); }
+  // One component of a separation wrapped on a periodic axis of length L (for loops that vectorise
+  // over pairs one axis at a time).
   static double nearest_image(double d, double L) {
     if (d > 0.5 * L) return d - L;
     if (d < -0.5 * L) return d + L;
