@@ -172,35 +172,42 @@ TEST(NeighbourSearch, RadiusAboveHalfPeriodicBoxIsRefused) {
 
 // The pair loops wrap a separation with Domain::Image (whole vectors, no branch) and the vectorised
 // selection with the scalar Domain::nearest_image: the two must give the same bits, on the half box
-// exactly, next to it, and at random (one axis not periodic: never wrapped).
-TEST(Domain, ImageAgreesWithNearestImage) {
-  Domain<3> dom;
-  dom.lo = Vec<3>(-0.3, 0.1, 0.0);
-  dom.hi = Vec<3>(0.7, 0.4, 2.5);
-  dom.periodic = {true, true, false};
+// exactly, next to it, and at random (the last axis not periodic: never wrapped).
+template <int D>
+void image_agrees_with_nearest_image() {
+  Domain<D> dom;
+  for (int k = 0; k < D; ++k) {
+    dom.lo[k] = -0.3 + 0.4 * k;
+    dom.hi[k] = dom.lo[k] + 1.0 + 0.7 * k;
+    dom.periodic[k] = k + 1 < D;
+  }
   const auto im = dom.image();
   std::vector<double> probe;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < D; ++k) {
     const double L = dom.hi[k] - dom.lo[k], h = 0.5 * L;
     for (double v : {h, -h, L, -L, 0.0})
       for (double s : {v, std::nextafter(v, kInf), std::nextafter(v, -kInf)}) probe.push_back(s);
   }
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::mt19937 rng(7 + D);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
   for (int q = 0; q < 3000; ++q) probe.push_back(u(rng));
   std::size_t wrapped = 0;
-  for (std::size_t q = 0; q + 2 < probe.size(); ++q) {
-    const Vec<3> d(probe[q], probe[q + 1], probe[q + 2]);
-    const Vec<3> got = im.apply(d);
-    for (int k = 0; k < 3; ++k) {
-      const double want = dom.periodic[k] ? Domain<3>::nearest_image(d[k], dom.hi[k] - dom.lo[k]) : d[k];
+  for (std::size_t q = 0; q + D <= probe.size(); ++q) {
+    Vec<D> d;
+    for (int k = 0; k < D; ++k) d[k] = probe[q + k];
+    const Vec<D> got = im.apply(d);
+    for (int k = 0; k < D; ++k) {
+      const double want = dom.periodic[k] ? Domain<D>::nearest_image(d[k], dom.hi[k] - dom.lo[k]) : d[k];
       EXPECT_EQ(std::memcmp(&got[k], &want, sizeof(double)), 0) << "axis " << k << ", d = " << d[k];
       wrapped += want != d[k];
     }
-    EXPECT_EQ(dom.separation(d, Vec<3>::Zero()), got);
+    EXPECT_EQ(dom.separation(d, Vec<D>::Zero()), got);
   }
   EXPECT_GT(wrapped, 1000u);  // the probes do reach the images
 }
+
+TEST(Domain, ImageAgreesWithNearestImage2D) { image_agrees_with_nearest_image<2>(); }
+TEST(Domain, ImageAgreesWithNearestImage3D) { image_agrees_with_nearest_image<3>(); }
 
 }  // namespace
 

@@ -25,13 +25,22 @@ struct Domain {
 
   // The minimum image as a whole vector: per axis d - L where d > L/2, d + L where d < -L/2, with
   // L/2 = inf on an axis that is not periodic. Built once (per row of a pair loop), applied per pair
-  // with a compare and a blend and no branch: writing the components one at a time cost a store and
-  // a reload through the stack per pair. The same comparisons and sums as nearest_image, so the same
-  // bits (tests: Domain.ImageAgreesWithNearestImage).
+  // with no branch: writing the components one at a time cost a store and a reload through the stack
+  // per pair. In 2D Eigen holds d in one SSE register and select() is a compare and a blend; a Vec3 is
+  // three scalars, where select() compiled to branches and stack traffic again, so 3D subtracts the
+  // shift L [d > L/2] - L [d < -L/2] (exact: L or 0 each) instead. (That form in 2D changed how the
+  // compiler fused the pair loops' accumulation, and so their bits, in two of the id-check runs.)
+  // Both give nearest_image's bits (tests: Domain.ImageAgreesWithNearestImage2D/3D).
   struct Image {
     Vec<D> L = Vec<D>::Zero(), half = Vec<D>::Constant(kInf);
     Vec<D> apply(const Vec<D>& d) const {
-      return (d.array() > half.array()).select(d - L, (d.array() < -half.array()).select(d + L, d));
+      if constexpr (D == 2) {
+        return (d.array() > half.array()).select(d - L, (d.array() < -half.array()).select(d + L, d));
+      } else {
+        const auto shift = L.array() * (d.array() > half.array()).template cast<double>() -
+                           L.array() * (d.array() < -half.array()).template cast<double>();
+        return (d.array() - shift).matrix();
+      }
     }
   };
   Image image() const {
