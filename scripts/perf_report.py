@@ -591,9 +591,12 @@ def main():
                 bsp.setdefault((b["scheme"], b["particles"]), {})[b["threads"]] = b["us"]
         bsp = {k: v[1] / v[2] for k, v in bsp.items() if 1 in v and 2 in v}
         if bsp:
-            targets.append((f"the same in Google Benchmark, every scheme at 1e5 (two threads, "
-                            f"{policy_label(policy)})",
-                            ", ".join(f"{s} {v:.2f}x" for (s, n), v in sorted(bsp.items())),
+            # --full adds two schemes at 1e6: each figure then names its N.
+            sizes = sorted({n for _, n in bsp})
+            at = "every scheme at 1e5" + (", " + ", ".join(sorted({s for s, n in bsp if n > 200000})) + " at 1e6" if len(sizes) > 1 else "")
+            targets.append((f"the same in Google Benchmark, {at} (two threads, {policy_label(policy)})",
+                            ", ".join(f"{s} {v:.2f}x" + (f" (N={n})" if len(sizes) > 1 else "")
+                                      for (s, n), v in sorted(bsp.items(), key=lambda kv: (kv[0][1], kv[0][0]))),
                             verdict(min(bsp.values()) >= T_SPEEDUP), bw_note))
 
     # 3. flat cost from 1e4 to 1e6.
@@ -617,6 +620,14 @@ def main():
                         "Verlet list build + pair selection + Morton reorder (periodic images are handled inside them; "
                         "position wrapping is in 'other'); the timed loop is short (12 steps at 1e5) and may hold no Verlet "
                         "rebuild at all, so the `meniscus run` row below, over whole runs, is the fuller figure"))
+    # 3D (--full): about 250 pairs per particle, and a full build scans 27 cells.
+    nsh3 = [b for b in steps_b if b["dim"] == 3 and b["threads"] == 1]
+    if nsh3:
+        targets.append(("the same in 3D (Google Benchmark, one thread)",
+                        ", ".join(f"{b['scheme']} {b['shares'].get('neighbours', 0):.0%} (N={b['particles']})"
+                                  for b in sorted(nsh3, key=lambda b: b["scheme"])),
+                        verdict(max(b["shares"].get("neighbours", 0) for b in nsh3) <= T_NEIGH),
+                        "as above; the full builds scan 27 cells per particle (see the Verlet rebuild table)"))
 
     # 4b. the same share in real runs: the scaling runs' own timers (every rebuild the flow needed,
     # amortised over the run, unlike the benchmark's short timed loop).
