@@ -592,11 +592,13 @@ def main():
         bsp = {k: v[1] / v[2] for k, v in bsp.items() if 1 in v and 2 in v}
         if bsp:
             # --full adds two schemes at 1e6: each figure then names its N.
-            sizes = sorted({n for _, n in bsp})
-            at = "every scheme at 1e5" + (", " + ", ".join(sorted({s for s, n in bsp if n > 200000})) + " at 1e6" if len(sizes) > 1 else "")
+            several = len({n for _, n in bsp}) > 1
+            at = "every scheme at 1e5"
+            if several:
+                at += ", " + ", ".join(sorted({s for s, n in bsp if n > 200000})) + " at 1e6"
+            by_size = sorted(bsp.items(), key=lambda kv: (kv[0][1], kv[0][0]))
             targets.append((f"the same in Google Benchmark, {at} (two threads, {policy_label(policy)})",
-                            ", ".join(f"{s} {v:.2f}x" + (f" (N={n})" if len(sizes) > 1 else "")
-                                      for (s, n), v in sorted(bsp.items(), key=lambda kv: (kv[0][1], kv[0][0]))),
+                            ", ".join(f"{s} {v:.2f}x" + (f" (N={n})" if several else "") for (s, n), v in by_size),
                             verdict(min(bsp.values()) >= T_SPEEDUP), bw_note))
 
     # 3. flat cost from 1e4 to 1e6.

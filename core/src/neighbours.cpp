@@ -299,6 +299,7 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
   const Vec<D> L = domain_.length();
   bool small_periodic = false;
   for (int k = 0; k < D; ++k) small_periodic |= domain_.periodic[k] && nc_[k] < 3;
+  const auto image = domain_.image();  // Domain::separation's constants, once per build, not per candidate
 
   const double R2 = radius_ * radius_;
   out.offsets.assign(n + 1, 0);
@@ -398,7 +399,7 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
         }
 #endif
         for (Index s = cell_start_[c]; s < s1; ++s) {
-          const Vec<D> d = small_periodic ? domain_.separation(xi, sorted_x_[s]) : Vec<D>((xi - sorted_x_[s]) - sh);
+          const Vec<D> d = small_periodic ? image.apply(xi - sorted_x_[s]) : Vec<D>((xi - sorted_x_[s]) - sh);
           const double r2 = d.squaredNorm();
           const Index jj = cell_items_[s];
           // Written always, kept by advancing w (as in select): about a third of the candidates
