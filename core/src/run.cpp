@@ -271,7 +271,14 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       if (!have_p0) { p0 = tot.momentum; have_p0 = true; }
       p_drift = std::max(p_drift, (tot.momentum - p0).norm());
     }
-    sim.refresh_neighbours();
+    {
+      // The metrics' neighbour refresh is output work, timed by "output" alone: summary.json's
+      // neighbours and kernel timers then hold only what the steps spend, nested in "step".
+      const double neighbours_s = sim.timers["neighbours"], kernel_s = sim.timers["kernel"];
+      sim.refresh_neighbours();
+      sim.timers["neighbours"] = neighbours_s;
+      sim.timers["kernel"] = kernel_s;
+    }
     auto mc = sim.metric_context();
     std::vector<double> vals;
     for (auto& m : sim.metrics) {
