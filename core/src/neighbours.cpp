@@ -134,7 +134,6 @@ template <int D, bool Banded = false>
     xiv[q] = _mm512_set1_pd(xi[q]);
     per[q] = wrap_row && cs.periodic[q];
   }
-  const __m256i dim = _mm256_set1_epi32(D);
   for (Index k = kb; k < ke; k += 8) {
     const Index left = ke - k;
     const __mmask8 valid = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
@@ -143,18 +142,20 @@ template <int D, bool Banded = false>
     _mm_prefetch(reinterpret_cast<const char*>(vj + k + 256), _MM_HINT_T0);
     const __m256i jj = _mm256_maskz_loadu_epi32(valid, vj + k);
     __m512d xs[D];
+    // Eight plain loads of one position each, then the lanes sorted into x, y (, z): plain loads
+    // keep more misses in flight than a gather does once the positions outgrow the L2 cache (2D,
+    // 1e5 particles and up), and in 3D three gathers made this loop twice as slow (Zen 5, 1e5
+    // particles: 850 -> 440 ns per particle). The indices are read from the list itself (a copy
+    // through the stack cost 10% of select): lanes past the row read the next row's particles,
+    // masked off below; only the list's last eight entries go through the masked copy (its zero
+    // lanes read x[0]).
+    alignas(32) Index jv[8];
+    const Index* jp = vj + k;
+    if (k + 8 > vtotal) {
+      _mm256_store_si256(reinterpret_cast<__m256i*>(jv), jj);
+      jp = jv;
+    }
     if constexpr (D == 2) {
-      // Eight 16-byte loads, then even / odd lanes: plain loads keep more misses in flight than a
-      // gather does once the positions outgrow the L2 cache (1e5 particles and up). The indices
-      // are read from the list itself (a copy through the stack cost 10% of select): lanes past
-      // the row read the next row's particles, masked off below; only the list's last eight
-      // entries go through the masked copy (its zero lanes read x[0]).
-      alignas(32) Index jv[8];
-      const Index* jp = vj + k;
-      if (k + 8 > vtotal) {
-        _mm256_store_si256(reinterpret_cast<__m256i*>(jv), jj);
-        jp = jv;
-      }
       auto quad = [&](int b) {
         __m512d a = _mm512_zextpd128_pd512(_mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b])));
         a = _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b + 1])), 1);
@@ -165,8 +166,21 @@ template <int D, bool Banded = false>
       xs[0] = _mm512_permutex2var_pd(lo4, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), hi4);
       xs[1] = _mm512_permutex2var_pd(lo4, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), hi4);
     } else {
-      const __m256i off = _mm256_mullo_epi32(jj, dim);
-      for (int q = 0; q < D; ++q) xs[q] = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, off, xb + q, 8);
+      // x, y, z of two particles per register ([x y z 0 | x y z 0]; the masked load reads no byte
+      // past the position, so the last particle's is safe), then x, y of four in one register and
+      // z of four in another, then the two halves joined.
+      auto pair = [&](int b) {
+        const __m256d a = _mm256_maskz_loadu_pd(0x7, xb + 3 * static_cast<std::ptrdiff_t>(jp[b]));
+        const __m256d c = _mm256_maskz_loadu_pd(0x7, xb + 3 * static_cast<std::ptrdiff_t>(jp[b + 1]));
+        return _mm512_insertf64x4(_mm512_castpd256_pd512(a), c, 1);
+      };
+      const __m512d p01 = pair(0), p23 = pair(2), p45 = pair(4), p67 = pair(6);
+      const __m512i ixy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13), iz = _mm512_setr_epi64(2, 6, 10, 14, 2, 6, 10, 14);
+      const __m512d xy0 = _mm512_permutex2var_pd(p01, ixy, p23), xy1 = _mm512_permutex2var_pd(p45, ixy, p67);
+      const __m512d z0 = _mm512_permutex2var_pd(p01, iz, p23), z1 = _mm512_permutex2var_pd(p45, iz, p67);
+      xs[0] = _mm512_shuffle_f64x2(xy0, xy1, 0x44);
+      xs[1] = _mm512_shuffle_f64x2(xy0, xy1, 0xEE);
+      xs[2] = _mm512_shuffle_f64x2(z0, z1, 0x44);
     }
     __m512d r2 = _mm512_setzero_pd();
     for (int q = 0; q < D; ++q) {
@@ -234,9 +248,20 @@ template <int D>
       xs[0] = _mm512_permutex2var_pd(a, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), b);
       xs[1] = _mm512_permutex2var_pd(a, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), b);
     } else {
-      const __m256i stride = _mm256_setr_epi32(0, D, 2 * D, 3 * D, 4 * D, 5 * D, 6 * D, 7 * D);
-      for (int q = 0; q < D; ++q)
-        xs[q] = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, stride, xb + D * static_cast<std::ptrdiff_t>(s) + q, 8);
+      // 24 consecutive doubles in three loads (masked to the 3 x left that exist), then every third
+      // lane: x from lanes 0, 3, .., 21, y from 1, 4, .., 22, z from 2, 5, .., 23 (three gathers
+      // instead were the slower form on Zen 5, as in select()).
+      const double* const p = xb + 3 * static_cast<std::ptrdiff_t>(s);
+      const unsigned m = left >= 8 ? 0xFFFFFFu : (1u << (3 * left)) - 1u;
+      const __m512d a = _mm512_maskz_loadu_pd(static_cast<__mmask8>(m), p);
+      const __m512d b = _mm512_maskz_loadu_pd(static_cast<__mmask8>(m >> 8), p + 8);
+      const __m512d c = _mm512_maskz_loadu_pd(static_cast<__mmask8>(m >> 16), p + 16);
+      xs[0] = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), b), 0xC0,
+                                         _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 2, 5), c);
+      xs[1] = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), b), 0xE0,
+                                         _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 3, 6), c);
+      xs[2] = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), b), 0xE0,
+                                         _mm512_setr_epi64(0, 0, 0, 0, 0, 1, 4, 7), c);
     }
     const __m256i jj = _mm256_maskz_loadu_epi32(valid, items + s);
     __m512d r2 = _mm512_setzero_pd();
