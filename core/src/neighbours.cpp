@@ -68,7 +68,7 @@ void NeighbourSearch<D>::set_geometry(const Vec<D>* x, Index n, NeighbourList<D>
   out.domain = domain_;
   out.wrap.resize(n);
 #pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i) out.wrap[i] = may_wrap(x[i]);
+  for (Index i = 0; i < n; ++i) out.wrap[i] = wrap_axes(x[i]);
 }
 
 template <int D>
@@ -93,14 +93,12 @@ std::array<int, D> NeighbourSearch<D>::cell_of(const Vec<D>& x) const {
 template <int D>
 struct SelectConsts {
   __m512d len[D], half[D], nhalf[D], r2m, r2in;
-  bool periodic[D];
   SelectConsts(const Domain<D>& dom, double r2_max, double r2_in) {
     for (int q = 0; q < D; ++q) {
       const double L = dom.hi[q] - dom.lo[q];
       len[q] = _mm512_set1_pd(L);
       half[q] = _mm512_set1_pd(0.5 * L);
       nhalf[q] = _mm512_set1_pd(-0.5 * L);
-      periodic[q] = dom.periodic[q];
     }
     r2m = _mm512_set1_pd(r2_max);
     r2in = _mm512_set1_pd(r2_in);
@@ -122,7 +120,7 @@ struct SelectConsts {
 // Banded: the pairs closer than sqrt(r2_in) go to the row (oj, orr at w), the others inside the
 // radius to the thread's buffer (bj, br at *o, 8 slots of slack), for the caller to append.
 template <int D, bool Banded = false>
-[[gnu::always_inline]] static inline Index select_row_avx512(const Vec<D>* x, const Vec<D>& xi, const Index* vj, Index kb, Index ke, bool wrap_row,
+[[gnu::always_inline]] static inline Index select_row_avx512(const Vec<D>* x, const Vec<D>& xi, const Index* vj, Index kb, Index ke, unsigned wrap_axes,
                                       const SelectConsts<D>& cs, Index* oj, double* orr, Index w,
                                       Index limit, Index vtotal, Index* bj = nullptr, double* br = nullptr,
                                       Index* o = nullptr) {
@@ -132,7 +130,7 @@ template <int D, bool Banded = false>
   bool per[D];
   for (int q = 0; q < D; ++q) {
     xiv[q] = _mm512_set1_pd(xi[q]);
-    per[q] = wrap_row && cs.periodic[q];
+    per[q] = (wrap_axes >> q & 1u) != 0;  // NeighbourList::wrap: only periodic axes are set
   }
   for (Index k = kb; k < ke; k += 8) {
     const Index left = ke - k;
@@ -538,7 +536,6 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
       const Index kb = voff[i] + 1, ke = vend[i];  // the first entry is i itself
       // The pairs inside the radius, in Verlet order, r^2 = |x_i - x_j|^2 with the minimum image
       // in rows that may reach one (as NeighbourList::rij recomputes x_i - x_j).
-      const bool wrap_row = wrap[i] != 0;
       [[maybe_unused]] Index o = 0;  // pairs of the outer band, in the buffer
       [[maybe_unused]] Index* bj = nullptr;
       [[maybe_unused]] double* br = nullptr;
@@ -553,14 +550,14 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
         br = band->r.data();
       }
 #ifdef MENISCUS_SELECT_AVX512
-      if constexpr (Banded) w = select_row_avx512<D, true>(x, xi, vj, kb, ke, wrap_row, cs, oj, orr, w, limit, vtotal, bj, br, &o);
-      else w = select_row_avx512<D>(x, xi, vj, kb, ke, wrap_row, cs, oj, orr, w, limit, vtotal);
+      if constexpr (Banded) w = select_row_avx512<D, true>(x, xi, vj, kb, ke, wrap[i], cs, oj, orr, w, limit, vtotal, bj, br, &o);
+      else w = select_row_avx512<D>(x, xi, vj, kb, ke, wrap[i], cs, oj, orr, w, limit, vtotal);
 #else
       // The Verlet list streams from L3 or memory (the passes between two selects evict it), and
       // waiting on it was a third of the loop: fetch 1 kB ahead.
       for (Index k = kb; k < ke; k += 16) __builtin_prefetch(vj + k + 256);
       // Two loops, with and without the minimum image, and the positions read as plain doubles:
-      // a branch on wrap_row inside the loop made GCC spill d to the stack and reload it per
+      // a branch on the row's wrap inside the loop made GCC spill d to the stack and reload it per
       // candidate.
       auto candidates = [&](auto wrapped) {
         constexpr bool kWrap = decltype(wrapped)::value;
@@ -570,7 +567,7 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
         for (int q = 0; q < D; ++q) {
           xiq[q] = xi[q];
           Lq[q] = dom.hi[q] - dom.lo[q];
-          pq[q] = dom.periodic[q];
+          pq[q] = (wrap[i] >> q & 1u) != 0;  // the axes this row may wrap on (NeighbourList::wrap)
         }
         for (Index k = kb; k < ke; ++k) {
           const Index jj = vj[k];
@@ -598,7 +595,7 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
           }
         }
       };
-      if (wrap_row) candidates(std::true_type{});
+      if (wrap[i] != 0) candidates(std::true_type{});
       else candidates(std::false_type{});
 #endif
       if constexpr (Banded) {

@@ -1,4 +1,5 @@
 // The cell-list neighbour search against brute force O(N^2), exactly.
+#include <meniscus/equation.hpp>
 #include <meniscus/neighbours.hpp>
 
 #include <gtest/gtest.h>
@@ -202,6 +203,15 @@ void image_agrees_with_nearest_image() {
       wrapped += want != d[k];
     }
     EXPECT_EQ(dom.separation(d, Vec<D>::Zero()), got);
+    // With a mask of axes: those as above; the others as they are wherever the minimum image
+    // would not move them, |d_k| <= L_k/2 (the rows of a list; 2D applies every axis regardless).
+    for (unsigned axes = 0; axes < (1u << D); ++axes) {
+      const Vec<D> part = im.apply(d, axes);
+      for (int k = 0; k < D; ++k) {
+        if (!(axes >> k & 1u) && got[k] != d[k]) continue;
+        EXPECT_EQ(std::memcmp(&part[k], &got[k], sizeof(double)), 0) << "axis " << k << ", mask " << axes << ", d = " << d[k];
+      }
+    }
   }
   EXPECT_GT(wrapped, 1000u);  // the probes do reach the images
 }
@@ -255,6 +265,25 @@ void select_matches_brute_force(std::array<bool, D> periodic, unsigned seed) {
     total += got.size() + 1;
   }
   EXPECT_EQ(nl.active_pairs(), total);
+  // The pair loops' rij (NeighbourRange: the minimum image on the row's wrap axes only) is the
+  // minimum image bit for bit, in rows near no face, near one, and near an edge of two.
+  typename NeighbourList<D>::Class cl;
+  cl.w.assign(nl.pairs(), 0.0);
+  cl.f.assign(nl.pairs(), 0.0);
+  int periodic_axes = 0;
+  for (int k = 0; k < D; ++k) periodic_axes += periodic[k];
+  std::vector<std::size_t> rows_by_axes(D + 1, 0);
+  for (Index i = 0; i < static_cast<Index>(x.size()); ++i) {
+    const unsigned axes = nl.wrap[i];
+    for (int k = 0; k < D; ++k)
+      if (!periodic[k]) { EXPECT_EQ(axes >> k & 1u, 0u) << "a closed axis never wraps"; }
+    ++rows_by_axes[static_cast<std::size_t>(__builtin_popcount(axes))];
+    for (const auto q : NeighbourRange<D>(nl, cl, i)) {
+      const Vec<D> d = dom.separation(x[i], x[q.j]);
+      EXPECT_EQ(std::memcmp(q.rij.data(), d.data(), sizeof(d)), 0) << "particle " << i << ", neighbour " << q.j;
+    }
+  }
+  for (int a = 0; a <= periodic_axes; ++a) EXPECT_GT(rows_by_axes[static_cast<std::size_t>(a)], 0u) << a << " wrap axes";
 }
 
 // select_classes splits every row by the supports of the list's classes: the pairs of each band

@@ -39,7 +39,7 @@ template <int D>
 class NeighbourRange {
  public:
   NeighbourRange(const NeighbourList<D>& nl, const typename NeighbourList<D>::Class& c, Index i)
-      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(nl.end(i, c)), xi_(nl.x[i]), wrap_(nl.wrap[i] != 0) {
+      : nl_(nl), c_(c), b_(nl.offsets[i]), e_(nl.end(i, c)), xi_(nl.x[i]), wrap_(nl.wrap[i]) {
     if (wrap_) image_ = nl.domain.image();  // the image's constants once per row, not per pair
   }
   struct iterator {
@@ -48,7 +48,7 @@ class NeighbourRange {
     PairView<D> operator*() const {
       const Index j = r->nl_.j[k];
       const Vec<D> d = r->xi_ - r->nl_.x[j];
-      return {j, r->wrap_ ? r->image_.apply(d) : d, r->nl_.r[k], r->c_.w[k], r->c_.f[k]};
+      return {j, r->wrap_ ? r->image_.apply(d, r->wrap_) : d, r->nl_.r[k], r->c_.w[k], r->c_.f[k]};
     }
     iterator& operator++() { ++k; return *this; }
     bool operator!=(const iterator& o) const { return k != o.k; }
@@ -61,7 +61,7 @@ class NeighbourRange {
   const typename NeighbourList<D>::Class& c_;
   Index b_, e_;
   Vec<D> xi_;
-  bool wrap_;
+  unsigned wrap_;  // NeighbourList::wrap of the row
   typename Domain<D>::Image image_;
 };
 

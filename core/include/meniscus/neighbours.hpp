@@ -27,7 +27,10 @@ struct NeighbourList {
   std::vector<double> r;
   const Vec<D>* x = nullptr;        // the positions the pairs were found at (valid until they move)
   Domain<D> domain;                 // for the minimum image
-  std::vector<unsigned char> wrap;  // per row: 1 if the row may reach a periodic image
+  // Per row, the axes (bit k: axis k) across whose periodic faces the row may reach an image, 0 for
+  // most rows: a particle farther than the list radius from both faces of an axis has every pair
+  // within half a box on it, where the minimum image changes nothing.
+  std::vector<unsigned char> wrap;
   struct Span {
     std::size_t b, e;  // pair range [b, e) holding whole consecutive rows
   };
@@ -93,9 +96,13 @@ class NeighbourSearch {
 
  private:
   std::array<int, D> cell_of(const Vec<D>& x) const;
-  // Can a particle at x have a neighbour across a periodic face (within the list radius)?
-  bool may_wrap(const Vec<D>& x) const {
-    return any_periodic_ && !((x.array() >= inner_lo_.array()).all() && (x.array() <= inner_hi_.array()).all());
+  // The axes (bit k: axis k) across whose periodic faces a particle at x may have a neighbour
+  // (within the list radius).
+  unsigned char wrap_axes(const Vec<D>& x) const {
+    unsigned m = 0;
+    if (any_periodic_)
+      for (int k = 0; k < D; ++k) m |= static_cast<unsigned>(!(x[k] >= inner_lo_[k] && x[k] <= inner_hi_[k])) << k;
+    return static_cast<unsigned char>(m);
   }
   void set_geometry(const Vec<D>* x, Index n, NeighbourList<D>& out) const;
   Domain<D> domain_;

@@ -42,6 +42,27 @@ struct Domain {
         return (d.array() - shift).matrix();
       }
     }
+    // apply() on the axes in the bit mask `axes` only (bit k: axis k), the others left as they are,
+    // which is what apply() does to them whenever |d_k| <= L_k/2 (NeighbourList::wrap: a row whose
+    // particle is out of reach of an axis's faces has every pair within half a box on that axis).
+    // In 3D a row near one face pays for one axis instead of three; the minimum image was a fifth
+    // of the 3D pair loops, where 43% of the rows at 1e5 particles lie near a face. 2D keeps the
+    // blend over both axes: one compare and one blend on d's register whatever the mask (a branch
+    // per axis was not measured there).
+    Vec<D> apply(const Vec<D>& d, unsigned axes) const {
+      if constexpr (D == 2) {
+        return apply(d);
+      } else {
+        // The components as scalars: written into d one at a time they went through the stack.
+        double c[D];
+        for (int k = 0; k < D; ++k) {
+          c[k] = d[k];
+          if (axes >> k & 1u)
+            c[k] = c[k] - (L[k] * static_cast<double>(c[k] > half[k]) - L[k] * static_cast<double>(c[k] < -half[k]));
+        }
+        return Vec<D>(c[0], c[1], c[2]);
+      }
+    }
   };
   Image image() const {
     Image im;
