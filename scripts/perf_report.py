@@ -648,14 +648,23 @@ def main():
         every = min((r for r in res["every100"] if r.get("wall_s")), key=lambda r: r["wall_s"], default=None)
         if none and every:
             walls = [r["wall_s"] for r in res["none"] + res["every100"] if r.get("wall_s")]
+            # The noise of one kind: how far apart runs of the same configuration came out.
+            within = max(max(w) / min(w) - 1 for w in ([r["wall_s"] for r in res[k] if r.get("wall_s")] for k in ("none", "every100")) if w)
             ov.append(dict(threads=threads, policy=policy, none=none, every=every, extra=every["wall_s"] / none["wall_s"] - 1,
-                           spread=max(walls) / min(walls) - 1, runs=len(walls),
+                           spread=max(walls) / min(walls) - 1, within=within, runs=len(walls),
                            timer=every["timings_s"].get("output", 0) / every["loop_s"], outputs=every["_series_rows"]))
     for o in ov:
+        # Runs of one configuration further apart than the target itself, and a difference inside
+        # that: these runs cannot tell whether the target holds (either verdict would be the noise's).
+        unresolved = o["within"] > T_OUTPUT and abs(o["extra"]) < o["within"]
         targets.append((f"output every 100 steps <= {T_OUTPUT:.0%} extra wall time ({cfg_label(o['threads'], o['policy'])})",
-                        f"{o['extra']:+.1%} (output timer: {o['timer']:.1%} of the loop)", verdict(o["extra"] <= T_OUTPUT),
+                        f"{o['extra']:+.1%} (output timer: {o['timer']:.1%} of the loop)",
+                        "**not resolved** (noise)" if unresolved else verdict(o["extra"] <= T_OUTPUT),
                         f"square droplet, {o['none']['particles']} particles, {o['every']['steps']} steps, {o['outputs']} outputs incl. t = 0; "
-                        f"spread of the {o['runs']} runs (max/min - 1): {o['spread']:.0%}" + (", larger than the difference: noise" if o["spread"] > abs(o["extra"]) else "")))
+                        f"spread of the {o['runs']} runs (max/min - 1): {o['spread']:.0%}" + (", larger than the difference: noise" if o["spread"] > abs(o["extra"]) else "") +
+                        f"; runs of one configuration up to {o['within']:.0%} apart" +
+                        (f", more than the {T_OUTPUT:.0%} judged, so the wall times do not decide it; the output timer (the step loop's own time in "
+                         "output: snapshot copy and metrics; the files are written by a background thread) is the direct figure" if unresolved else "")))
 
     # 6. PySPH.
     py = None
