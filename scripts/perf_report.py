@@ -661,7 +661,8 @@ def main():
                         f"{o['extra']:+.1%} (output timer: {o['timer']:.1%} of the loop)",
                         "**not resolved** (noise)" if unresolved else verdict(o["extra"] <= T_OUTPUT),
                         f"square droplet, {o['none']['particles']} particles, {o['every']['steps']} steps, {o['outputs']} outputs incl. t = 0; "
-                        f"spread of the {o['runs']} runs (max/min - 1): {o['spread']:.0%}" + (", larger than the difference: noise" if o["spread"] > abs(o["extra"]) else "") +
+                        f"spread of the {o['runs']} runs (max/min - 1): {o['spread']:.0%}" +
+                        (", larger than the difference: noise" if o["spread"] > abs(o["extra"]) and not unresolved else "") +
                         f"; runs of one configuration up to {o['within']:.0%} apart" +
                         (f", more than the {T_OUTPUT:.0%} judged, so the wall times do not decide it; the output timer (the step loop's own time in "
                          "output: snapshot copy and metrics; the files are written by a background thread) is the direct figure" if unresolved else "")))

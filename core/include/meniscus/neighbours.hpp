@@ -96,12 +96,13 @@ class NeighbourSearch {
 
  private:
   std::array<int, D> cell_of(const Vec<D>& x) const;
-  // The axes (bit k: axis k) across whose periodic faces a particle at x may have a neighbour
-  // (within the list radius).
+  // The periodic axes (bit k: axis k) across whose faces a particle at x may have a neighbour
+  // (within the list radius). A closed axis is never set, not even for a NaN position.
   unsigned char wrap_axes(const Vec<D>& x) const {
     unsigned m = 0;
     if (any_periodic_)
-      for (int k = 0; k < D; ++k) m |= static_cast<unsigned>(!(x[k] >= inner_lo_[k] && x[k] <= inner_hi_[k])) << k;
+      for (int k = 0; k < D; ++k)
+        m |= static_cast<unsigned>(domain_.periodic[k] && !(x[k] >= inner_lo_[k] && x[k] <= inner_hi_[k])) << k;
     return static_cast<unsigned char>(m);
   }
   void set_geometry(const Vec<D>* x, Index n, NeighbourList<D>& out) const;

@@ -23,23 +23,21 @@ struct Domain {
 
   Vec<D> length() const { return hi - lo; }
 
-  // The minimum image as a whole vector: per axis d - L where d > L/2, d + L where d < -L/2, with
-  // L/2 = inf on an axis that is not periodic. Built once (per row of a pair loop), applied per pair
-  // with no branch: writing the components one at a time cost a store and a reload through the stack
-  // per pair. In 2D Eigen holds d in one SSE register and select() is a compare and a blend; a Vec3 is
-  // three scalars, where select() compiled to branches and stack traffic again, so 3D subtracts the
-  // shift L [d > L/2] - L [d < -L/2] (exact: L or 0 each) instead. (That form in 2D changed how the
-  // compiler fused the pair loops' accumulation, and so their bits, in two of the id-check runs.)
-  // Both give nearest_image's bits (tests: Domain.ImageAgreesWithNearestImage2D/3D).
+  // The minimum image: per axis d - L where d > L/2, d + L where d < -L/2, with L/2 = inf on an
+  // axis that is not periodic. Built once (per row of a pair loop), applied per pair. In 2D Eigen
+  // holds d in one SSE register and select() is a compare and a blend, with no branch (writing the
+  // components one at a time cost a store and a reload through the stack per pair). A Vec3 is three
+  // scalars, where select() compiled to branches and stack traffic, so 3D subtracts the shift
+  // L [d > L/2] - L [d < -L/2] (exact: L or 0 each) from each component instead. (That form in 2D
+  // changed how the compiler fused the pair loops' accumulation, and so their bits, in two of the
+  // id-check runs.) Both give nearest_image's bits (tests: Domain.ImageAgreesWithNearestImage2D/3D).
   struct Image {
     Vec<D> L = Vec<D>::Zero(), half = Vec<D>::Constant(kInf);
     Vec<D> apply(const Vec<D>& d) const {
       if constexpr (D == 2) {
         return (d.array() > half.array()).select(d - L, (d.array() < -half.array()).select(d + L, d));
       } else {
-        const auto shift = L.array() * (d.array() > half.array()).template cast<double>() -
-                           L.array() * (d.array() < -half.array()).template cast<double>();
-        return (d.array() - shift).matrix();
+        return apply(d, (1u << D) - 1u);  // a closed axis's shift is 0 * 0 - 0 * 0
       }
     }
     // apply() on the axes in the bit mask `axes` only (bit k: axis k), the others left as they are,
@@ -53,7 +51,7 @@ struct Domain {
       if constexpr (D == 2) {
         return apply(d);
       } else {
-        // The components as scalars: written into d one at a time they went through the stack.
+        // The components as scalars, kept in registers, then one Vec3 built from them.
         double c[D];
         for (int k = 0; k < D; ++k) {
           c[k] = d[k];
