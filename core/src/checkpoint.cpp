@@ -122,9 +122,7 @@ void read_checkpoint(const std::string& path, Simulation<D>& sim) {
     sim.search->build(xb.data(), n, sim.verlet, false);
     sim.x_built = xb;
     sim.list_valid = true;
-    sim.search->select_classes(st.vector("x"), n, sim.verlet, sim.support_radius, sim.nl);
-    for (std::size_t c = 0; c < sim.nl.classes.size(); ++c)
-      if (sim.class_used[c]) fill_kernel_class(sim.nl, c, *sim.kernel);
+    sim.search->select_classes(st.vector("x"), n, sim.verlet, sim.support_radius, sim.nl, sim.kernel.get(), sim.class_used);
   }
 }
 

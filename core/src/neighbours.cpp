@@ -8,6 +8,7 @@
 #endif
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -483,7 +484,8 @@ void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>
 template <int D>
 template <bool Banded>
 void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
-                                     NeighbourList<D>& out, double inner_radius, Index* inner_ends) const {
+                                     NeighbourList<D>& out, double inner_radius, Index* inner_ends, const Kernel* kernel,
+                                     double* kernel_s) const {
   // Chunks of rows, each written from the start of its rows' room in the Verlet list: active rows are
   // never longer than their Verlet rows, so a chunk's pairs fit, contiguous, without a prefix sum.
   constexpr Index kChunk = 256;
@@ -614,6 +616,13 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
     for (Index k = w0; k < w; ++k) orr[k] = std::sqrt(orr[k]);
 #endif
     out.spans[c] = {static_cast<std::size_t>(w0), static_cast<std::size_t>(w)};
+    if (kernel && w > w0) {
+      // The chunk's r is still in cache: W and dW/dr/r now, not in a pass of their own.
+      const bool timed = omp_get_thread_num() == 0;
+      const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+      for (const Fused& fc : fused_) kernel->evaluate(orr + w0, static_cast<std::size_t>(w - w0), fc.h, fc.w + w0, fc.f + w0);
+      if (timed) *kernel_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
   }
 }
 
@@ -656,20 +665,43 @@ template <int D>
 static void partition_rows(NeighbourList<D>& nl, const std::vector<double>& bands, const std::vector<Index*>& band_ends);
 
 template <int D>
-void NeighbourSearch<D>::select_classes(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
-                                        NeighbourList<D>& out) const {
+double NeighbourSearch<D>::select_classes(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
+                                          NeighbourList<D>& out, const Kernel* kernel, const std::vector<bool>& fill) const {
   out.offsets.resize(n + 1);  // particles() sizes the class ends
   std::vector<Index*> band_ends;
   const std::vector<double> bands = support_bands(out, band_ends);
+  auto wanted = [&](std::size_t c) { return kernel && c < fill.size() && fill[c]; };
+  // Whole-row classes are fused into the select unless a later pass reorders the rows (three or
+  // more supports).
+  fused_.clear();
+  if (bands.size() <= 1)
+    for (std::size_t c = 0; c < out.classes.size(); ++c)
+      if (wanted(c) && out.classes[c].ends.empty()) {
+        auto& cl = out.classes[c];
+        cl.w.resize(verlet.j.size());  // the room select() gives the list
+        cl.f.resize(verlet.j.size());
+        fused_.push_back({cl.h, cl.w.data(), cl.f.data()});
+      }
+  const Kernel* const fk = fused_.empty() ? nullptr : kernel;
+  double kernel_s = 0;
   if (bands.size() == 1) {
     // Two supports: the rows are split while they are selected (no second pass over the pairs).
-    select_impl<true>(x, n, verlet, radius, out, bands[0], band_ends[0]);
+    select_impl<true>(x, n, verlet, radius, out, bands[0], band_ends[0], fk, &kernel_s);
   } else {
-    select(x, n, verlet, radius, out);
+    select_impl<false>(x, n, verlet, radius, out, 0, nullptr, fk, &kernel_s);
     // Three or more supports: a separate pass sorts the rows by band.
     if (!bands.empty()) partition_rows(out, bands, band_ends);
   }
   share_band_ends(out, bands, band_ends);
+  const auto t0 = std::chrono::steady_clock::now();
+  bool separate = false;
+  for (std::size_t c = 0; c < out.classes.size(); ++c)
+    if (wanted(c) && !(bands.size() <= 1 && out.classes[c].ends.empty())) {
+      fill_kernel_class(out, c, *kernel);
+      separate = true;
+    }
+  if (separate) kernel_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return kernel_s;
 }
 
 static inline std::uint64_t spread_bits(std::uint64_t v, int dims) {

@@ -951,13 +951,13 @@ void Simulation<D>::refresh_neighbours() {
     // Every pass then loops over the pairs inside the support only, not over the skin's, whose
     // kernel values are exactly zero.
     const auto t1 = clock::now();
-    // A narrower kernel's passes walk their own band of each row (see partition_classes).
-    search->select_classes(x, n, verlet, support_radius, nl);
-    select_s = std::chrono::duration<double>(clock::now() - t1).count();
+    // A narrower kernel's passes walk their own band of each row (see partition_classes). The
+    // kernel values come with the pairs, but are timed as "kernel", not as search.
+    kernel_s = search->select_classes(x, n, verlet, support_radius, nl, kernel.get(), class_used);
+    select_s = std::chrono::duration<double>(clock::now() - t1).count() - kernel_s;
   }
-  ScopedTimer tm(timers["kernel"]);
-  for (std::size_t c = 0; c < nl.classes.size(); ++c)
-    if (class_used[c]) fill_kernel_class(nl, c, *kernel);
+  timers["neighbours"] -= kernel_s;
+  timers["kernel"] += kernel_s;
 }
 
 template <int D>

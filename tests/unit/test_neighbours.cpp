@@ -1,6 +1,7 @@
 // The cell-list neighbour search against brute force O(N^2), exactly.
 #include <meniscus/equation.hpp>
 #include <meniscus/neighbours.hpp>
+#include <meniscus/registry.hpp>
 
 #include <gtest/gtest.h>
 
@@ -331,6 +332,60 @@ void banded_select_matches_plain(std::array<bool, D> periodic, unsigned seed, st
 TEST(NeighbourSearch, SelectSplitsRowsByKernelSupport2D) { banded_select_matches_plain<2>({true, true}, 31, {0.05, 0.08}); }
 TEST(NeighbourSearch, SelectSplitsRowsByKernelSupport3D) { banded_select_matches_plain<3>({true, false, true}, 32, {0.15, 0.1, 0.15}); }
 TEST(NeighbourSearch, SelectSplitsRowsByThreeKernelSupports) { banded_select_matches_plain<2>({true, false}, 33, {0.08, 0.03, 0.05, 0.03}); }
+
+// select_classes with a kernel fills w and f while it selects (whole-row classes chunk by chunk, the
+// others after the split): the values must be those of fill_kernel_class on the finished list, bit
+// for bit, for the classes asked for, and no others filled.
+template <int D>
+void fused_kernel_fill_matches_separate(std::vector<double> supports, std::vector<bool> fill) {
+  Domain<D> dom;
+  dom.periodic.fill(true);
+  auto x = random_points<D>(dom, D == 2 ? 900 : 1500, 41);
+  const double radius = *std::max_element(supports.begin(), supports.end());
+  NeighbourSearch<D> ns(dom, radius * 1.2);
+  NeighbourList<D> verlet, fused, separate;
+  const Index n = static_cast<Index>(x.size());
+  ns.build(x.data(), n, verlet, false);
+  auto& ke = Registry::instance().get(PluginKind::Kernel, "quintic_spline", "", "");
+  const auto kernel = ke.kernel(D, validate_params(ke.info.params, json::object(), "", ""));
+  for (double s : supports) {
+    fused.classes.push_back({s / kernel->support_factor(), s, {}, {}, {}});
+    separate.classes.push_back(fused.classes.back());
+  }
+  EXPECT_EQ(ns.select_classes(x.data(), n, verlet, radius, separate), 0.0) << "no kernel, no kernel time";
+  for (std::size_t c = 0; c < supports.size(); ++c)
+    if (fill[c]) fill_kernel_class(separate, c, *kernel);
+  EXPECT_GT(ns.select_classes(x.data(), n, verlet, radius, fused, kernel.get(), fill), 0.0);
+  for (std::size_t c = 0; c < supports.size(); ++c) {
+    if (!fill[c]) {
+      EXPECT_TRUE(fused.classes[c].w.empty() && fused.classes[c].f.empty()) << "class " << c << " was not asked for";
+      continue;
+    }
+    const auto &a = fused.classes[c], &b = separate.classes[c];
+    ASSERT_EQ(a.w.size(), fused.pairs()) << "class " << c << " was asked for";
+    ASSERT_EQ(a.f.size(), fused.pairs()) << "class " << c << " was asked for";
+    std::size_t nonzero = 0;
+    for (Index i = 0; i < n; ++i) {
+      ASSERT_EQ(fused.end(i, c), separate.end(i, c)) << i;
+      for (Index k = fused.begin(i); k < fused.end(i, c); ++k) {
+        ASSERT_EQ(std::memcmp(&a.w[k], &b.w[k], sizeof(double)), 0) << "class " << c << " particle " << i << " pair " << k;
+        ASSERT_EQ(std::memcmp(&a.f[k], &b.f[k], sizeof(double)), 0) << "class " << c << " particle " << i << " pair " << k;
+        nonzero += a.w[k] != 0;
+      }
+    }
+    EXPECT_GT(nonzero, static_cast<std::size_t>(n)) << "class " << c << " has kernel values beyond the self pairs";
+  }
+}
+
+TEST(NeighbourSearch, KernelFilledWithTheSelectMatchesASeparateFill2D) { fused_kernel_fill_matches_separate<2>({0.06}, {true}); }
+TEST(NeighbourSearch, KernelFilledWithTheSelectMatchesASeparateFill3D) { fused_kernel_fill_matches_separate<3>({0.15}, {true}); }
+TEST(NeighbourSearch, KernelFilledWithTheSelectMatchesASeparateFillTwoSupports) {
+  fused_kernel_fill_matches_separate<2>({0.08, 0.05}, {true, true});
+  fused_kernel_fill_matches_separate<3>({0.12, 0.15}, {false, true});
+}
+TEST(NeighbourSearch, KernelFilledWithTheSelectMatchesASeparateFillThreeSupports) {
+  fused_kernel_fill_matches_separate<2>({0.08, 0.03, 0.05}, {true, false, true});
+}
 
 TEST(NeighbourSearch, SelectFromAVerletListMatchesBruteForce2D) { select_matches_brute_force<2>({true, false}, 21); }
 TEST(NeighbourSearch, SelectFromAVerletListMatchesBruteForce2DFullyPeriodic) { select_matches_brute_force<2>({true, true}, 22); }

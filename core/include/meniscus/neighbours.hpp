@@ -86,7 +86,14 @@ class NeighbourSearch {
 
   // select() with the rows split by the support bands of out.classes (see partition_classes): the
   // list radius is the widest support. With two supports the split is done while selecting.
-  void select_classes(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out) const;
+  // With a kernel, also fills w and f of every class c with fill[c] set (as fill_kernel_class does,
+  // bit for bit). A class that spans whole rows (one or two supports) is filled chunk by chunk right
+  // after the chunk's rows are selected, while their r is still in cache: the separate fill read r
+  // back from memory, and was bound by that stream. Returns the seconds spent evaluating the kernel
+  // (in the fused fill, thread 0's: the threads share the chunks evenly), so that the caller can
+  // time the search and the kernel apart.
+  double select_classes(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out,
+                        const Kernel* kernel = nullptr, const std::vector<bool>& fill = {}) const;
 
   // A permutation that sorts particles along the Morton (Z-order) curve of their cells.
   std::vector<Index> morton_order(const Vec<D>* x, Index n) const;
@@ -120,9 +127,15 @@ class NeighbourSearch {
   };
   std::vector<Buf> bufs_;
   mutable std::vector<Buf> band_bufs_;  // select_classes: one row's outer band per thread
+  // A class whose kernel select_impl evaluates after each chunk.
+  struct Fused {
+    double h;
+    double *w, *f;
+  };
+  mutable std::vector<Fused> fused_;
   template <bool Banded>
   void select_impl(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out,
-                   double inner_radius, Index* inner_ends) const;
+                   double inner_radius, Index* inner_ends, const Kernel* kernel = nullptr, double* kernel_s = nullptr) const;
   std::vector<Vec<D>> sorted_x_;
 };
 
