@@ -671,17 +671,17 @@ double NeighbourSearch<D>::select_classes(const Vec<D>* x, Index n, const Neighb
   std::vector<Index*> band_ends;
   const std::vector<double> bands = support_bands(out, band_ends);
   auto wanted = [&](std::size_t c) { return kernel && c < fill.size() && fill[c]; };
-  // Whole-row classes are fused into the select unless a later pass reorders the rows (three or
+  // Whole-row classes are filled inside the select unless a later pass reorders the rows (three or
   // more supports).
+  auto in_select = [&](std::size_t c) { return wanted(c) && bands.size() <= 1 && out.classes[c].ends.empty(); };
   fused_.clear();
-  if (bands.size() <= 1)
-    for (std::size_t c = 0; c < out.classes.size(); ++c)
-      if (wanted(c) && out.classes[c].ends.empty()) {
-        auto& cl = out.classes[c];
-        cl.w.resize(verlet.j.size());  // the room select() gives the list
-        cl.f.resize(verlet.j.size());
-        fused_.push_back({cl.h, cl.w.data(), cl.f.data()});
-      }
+  for (std::size_t c = 0; c < out.classes.size(); ++c)
+    if (in_select(c)) {
+      auto& cl = out.classes[c];
+      cl.w.resize(verlet.j.size());  // the room select() gives the list
+      cl.f.resize(verlet.j.size());
+      fused_.push_back({cl.h, cl.w.data(), cl.f.data()});
+    }
   const Kernel* const fk = fused_.empty() ? nullptr : kernel;
   double kernel_s = 0;
   if (bands.size() == 1) {
@@ -696,7 +696,7 @@ double NeighbourSearch<D>::select_classes(const Vec<D>* x, Index n, const Neighb
   const auto t0 = std::chrono::steady_clock::now();
   bool separate = false;
   for (std::size_t c = 0; c < out.classes.size(); ++c)
-    if (wanted(c) && !(bands.size() <= 1 && out.classes[c].ends.empty())) {
+    if (wanted(c) && !in_select(c)) {
       fill_kernel_class(out, c, *kernel);
       separate = true;
     }
