@@ -481,6 +481,13 @@ void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>
   select_impl<false>(x, n, verlet, radius, out, 0, nullptr);
 }
 
+// Particles per chunk of select(): one span each, and the unit of the fused kernel fill.
+static constexpr Index kSelectChunk = 256;
+// The fused fill pays while a chunk's candidates (j and r written, r read back) stay in L2: in 2D
+// (about 50-65 per particle) it cut neighbours + kernel by a tenth, in 3D (about 380, a chunk's
+// r alone 0.5 MB) the fill's stores slowed the select as much as the fill gained.
+static constexpr std::size_t kFusedChunkCandidates = 32768;
+
 template <int D>
 template <bool Banded>
 void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
@@ -488,7 +495,7 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
                                      double* kernel_s) const {
   // Chunks of rows, each written from the start of its rows' room in the Verlet list: active rows are
   // never longer than their Verlet rows, so a chunk's pairs fit, contiguous, without a prefix sum.
-  constexpr Index kChunk = 256;
+  constexpr Index kChunk = kSelectChunk;
   const Index nchunks = (n + kChunk - 1) / kChunk;
   const std::size_t room = verlet.j.size();
   out.offsets.resize(n + 1);
@@ -672,8 +679,9 @@ double NeighbourSearch<D>::select_classes(const Vec<D>* x, Index n, const Neighb
   const std::vector<double> bands = support_bands(out, band_ends);
   auto wanted = [&](std::size_t c) { return kernel && c < fill.size() && fill[c]; };
   // Whole-row classes are filled inside the select unless a later pass reorders the rows (three or
-  // more supports).
-  auto in_select = [&](std::size_t c) { return wanted(c) && bands.size() <= 1 && out.classes[c].ends.empty(); };
+  // more supports) or the chunks outgrow the cache.
+  const bool small_chunks = n <= 0 || verlet.j.size() / static_cast<std::size_t>(n) * kSelectChunk <= kFusedChunkCandidates;
+  auto in_select = [&](std::size_t c) { return wanted(c) && small_chunks && bands.size() <= 1 && out.classes[c].ends.empty(); };
   fused_.clear();
   for (std::size_t c = 0; c < out.classes.size(); ++c)
     if (in_select(c)) {

@@ -88,8 +88,9 @@ class NeighbourSearch {
   // list radius is the widest support. With two supports the split is done while selecting.
   // With a kernel, also fills w and f of every class c with fill[c] set (as fill_kernel_class does,
   // bit for bit). A class that spans whole rows (one or two supports) is filled chunk by chunk right
-  // after the chunk's rows are selected, while their r is still in cache: the separate fill read r
-  // back from memory, and was bound by that stream. Returns the seconds spent evaluating the kernel
+  // after the chunk's rows are selected, while their r is still in cache (the separate fill read r
+  // back from memory, and was bound by that stream), as long as a chunk's candidates fit in the
+  // cache: in 2D, not in 3D at the usual h. Returns the seconds spent evaluating the kernel
   // (in the fused fill, thread 0's: the threads share the chunks evenly), so that the caller can
   // time the search and the kernel apart.
   double select_classes(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out,
