@@ -647,9 +647,10 @@ def main():
         none = min((r for r in res["none"] if r.get("wall_s")), key=lambda r: r["wall_s"], default=None)
         every = min((r for r in res["every100"] if r.get("wall_s")), key=lambda r: r["wall_s"], default=None)
         if none and every:
-            walls = [r["wall_s"] for r in res["none"] + res["every100"] if r.get("wall_s")]
+            by_kind = [[r["wall_s"] for r in res[k] if r.get("wall_s")] for k in ("none", "every100")]
+            walls = by_kind[0] + by_kind[1]
             # The noise of one kind: how far apart runs of the same configuration came out.
-            within = max(max(w) / min(w) - 1 for w in ([r["wall_s"] for r in res[k] if r.get("wall_s")] for k in ("none", "every100")) if w)
+            within = max(max(w) / min(w) - 1 for w in by_kind if w)
             ov.append(dict(threads=threads, policy=policy, none=none, every=every, extra=every["wall_s"] / none["wall_s"] - 1,
                            spread=max(walls) / min(walls) - 1, within=within, runs=len(walls),
                            timer=every["timings_s"].get("output", 0) / every["loop_s"], outputs=every["_series_rows"]))

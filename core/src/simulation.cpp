@@ -899,6 +899,7 @@ void Simulation<D>::wrap_positions() {
 template <int D>
 void Simulation<D>::refresh_neighbours() {
   wrap_positions();
+  double kernel_s = 0;  // filled with the pairs, timed apart from them
   {
     ScopedTimer tm(timers["neighbours"]);
     const Vec<D>* x = store.vector("x");

@@ -71,7 +71,6 @@ class Simulation {
   bool adapt_skin = true;
   double skin_min = 0.02, skin_max = 0.5;
   double build_s = 0, select_s = 0;  // wall seconds of the last build and select (without the kernel)
-  double kernel_s = 0;               // seconds of the last kernel fill (done with the select)
   double moved_max = 0;              // largest displacement since the last build
   long evals_since_build = 0, evals_since_reorder = 0, evals_per_reorder = 0;
   void tune_skin();
