@@ -651,22 +651,42 @@ def main():
             walls = by_kind[0] + by_kind[1]
             # The noise of one kind: how far apart runs of the same configuration came out.
             within = max(max(w) / min(w) - 1 for w in by_kind if w)
+            # summary.json's output_cost of every run with output: output's own time in the loop, the
+            # excess of the steps beside a background write over the quiet steps just before them,
+            # and the wait for the last file, over the run without them. Measured inside each run, it
+            # does not carry the run-to-run noise of the wall times.
+            costs = [r["output_cost"] for r in res["every100"] if r.get("wall_s") and r.get("output_cost", {}).get("of_run_without") is not None]
             ov.append(dict(threads=threads, policy=policy, none=none, every=every, extra=every["wall_s"] / none["wall_s"] - 1,
                            spread=max(walls) / min(walls) - 1, within=within, runs=len(walls),
-                           timer=every["timings_s"].get("output", 0) / every["loop_s"], outputs=every["_series_rows"]))
+                           timer=every["timings_s"].get("output", 0) / every["loop_s"], outputs=every["_series_rows"],
+                           costs=costs, direct=max((c["of_run_without"] for c in costs), default=None)))
     for o in ov:
         # Runs of one configuration further apart than the target itself, and a difference inside
         # that: these runs cannot tell whether the target holds (either verdict would be the noise's).
         unresolved = o["within"] > T_OUTPUT and abs(o["extra"]) < o["within"]
+        direct = o["direct"]
+        if direct is not None:
+            # The measured cost inside the runs decides; the wall-time difference is shown beside it.
+            judged = verdict(direct <= T_OUTPUT)
+            shown = (f"{direct:+.1%} measured inside the runs (worst of {len(o['costs'])}: " +
+                     ", ".join(f"{c['of_run_without']:+.1%}" for c in o["costs"]) +
+                     f"); wall time {o['extra']:+.1%} (best run of each kind)")
+        else:
+            judged = "**not resolved** (noise)" if unresolved else verdict(o["extra"] <= T_OUTPUT)
+            shown = f"{o['extra']:+.1%} (output timer: {o['timer']:.1%} of the loop)"
         targets.append((f"output every 100 steps <= {T_OUTPUT:.0%} extra wall time ({cfg_label(o['threads'], o['policy'])})",
-                        f"{o['extra']:+.1%} (output timer: {o['timer']:.1%} of the loop)",
-                        "**not resolved** (noise)" if unresolved else verdict(o["extra"] <= T_OUTPUT),
+                        shown, judged,
                         f"square droplet, {o['none']['particles']} particles, {o['every']['steps']} steps, {o['outputs']} outputs incl. t = 0; "
                         f"spread of the {o['runs']} runs (max/min - 1): {o['spread']:.0%}" +
                         (", larger than the difference: noise" if o["spread"] > abs(o["extra"]) and not unresolved else "") +
                         f"; runs of one configuration up to {o['within']:.0%} apart" +
-                        (f", more than the {T_OUTPUT:.0%} judged, so the wall times do not decide it; the output timer (the step loop's own time in "
-                         "output: snapshot copy and metrics; the files are written by a background thread) is the direct figure" if unresolved else "")))
+                        (f", more than the {T_OUTPUT:.0%} judged, so the wall times do not decide it" if unresolved else "") +
+                        ("; the output timer (the step loop's own time in output: snapshot copy and metrics; the files are "
+                         "written by a background thread) is the direct figure" if unresolved and direct is None else "") +
+                        ("; the figure judged is summary.json's `output_cost.of_run_without`: the output timer (snapshot copy, "
+                         "metrics, healthy-state copy) + the steps beside a background write (and the 2 after each output) over "
+                         "the median of the 15 quiet steps before them + the wait for the last file, over the run's time "
+                         "without them" if direct is not None else "")))
 
     # 6. PySPH.
     py = None
@@ -941,13 +961,26 @@ def main():
               f"no output (`--set output.vtk=false --set output.every=1e9`) against output every 100 steps (`output.every` = 100 x "
               f"the mean dt of a probe run = {out_every:.4g} s, ParaView .vtu snapshots + series.csv + metrics + the healthy-state copy). "
               f"Best of {ov[0]['runs'] // 2} alternating runs each; wall_s of summary.json (includes waiting for the background snapshot writer).", "",
-              "| threads | wall s, no output | wall s, every 100 steps | outputs | extra wall time | output timer / loop | loads |", "|---|---|---|---|---|---|---|"]
+              "The runs' own account (summary.json `output_cost`, every run with output): *in loop* is the output timer "
+              "(the snapshot copy, metrics, series.csv row and healthy-state copy, on the step loop's thread); *beside writes* "
+              "is what the steps that ran while a snapshot was being written in the background, and the 2 steps after each "
+              "output, took beyond the median of the 15 quiet steps before them (a Verlet rebuild or a slow moment among "
+              "them counts as output, so it errs high); *drain* is the wait for the last file after the loop; *cost* is "
+              "their sum over the run's time without them. Not counted: the kernel's later writeback of the files' pages "
+              "to disk.", "",
+              "| threads | wall s, no output | wall s, every 100 steps | outputs | extra wall time | output timer / loop | "
+              "in loop s | steps beside writes | their excess s | drain s | cost (measured in the run) | loads |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for o in ov:
+            c = o["every"].get("output_cost")
+            cols = (f"{c['in_loop_s']:.3g} | {c['overlap_steps']} | {c['overlap_excess_s']:+.3g} | {c['drain_s']:.3g} | "
+                    f"{c['of_run_without']:+.2%}" if c and c.get("of_run_without") is not None else " | | | | ")
             L.append(f"| {cfg_label(o['threads'], o['policy'])} | {o['none']['wall_s']:.3g} | {o['every']['wall_s']:.3g} | {o['outputs']} | {o['extra']:+.1%} | "
-                     f"{o['timer']:.1%} | {o['none']['_load'][0][0]:.2f} / {o['every']['_load'][1][0]:.2f} |")
+                     f"{o['timer']:.1%} | {cols} | {o['none']['_load'][0][0]:.2f} / {o['every']['_load'][1][0]:.2f} |")
         L += ["", "All runs (wall s): " + "; ".join(
             f"{cfg_label(o['threads'], o['policy'])}: none " + ", ".join(f"{r['wall_s']:.3g}" for r in res["none"] if r.get("wall_s")) +
-            " / every100 " + ", ".join(f"{r['wall_s']:.3g}" for r in res["every100"] if r.get("wall_s"))
+            " / every100 " + ", ".join(f"{r['wall_s']:.3g}" for r in res["every100"] if r.get("wall_s")) +
+            (" (cost measured in each: " + ", ".join(f"{c['of_run_without']:+.2%}" for c in o["costs"]) + ")" if o["costs"] else "")
             for o, (_, res) in zip(ov, outp)), ""]
 
     L += ["## PySPH comparison", ""]

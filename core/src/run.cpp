@@ -422,8 +422,14 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
   auto last_progress = loop_start;
   double next_log = sim.t + 0.1 * sim.tf;
   int exit_code = 0;
+  // The steps' own time beside output (see OverlapMeter): the t = 0 output's write overlaps the first.
+  OverlapMeter overlap;
+  constexpr long kOutputTail = 2;  // steps after an output counted as overlapped (its caches' wake)
+  long since_output = 0;
   while (status == "completed" && sim.t < sim.tf - eps_t && (sim.max_steps == 0 || sim.step < sim.max_steps)) {
     if (sim.reorder_every > 0 && sim.step % sim.reorder_every == 0) sim.reorder();
+    const auto step_start = std::chrono::steady_clock::now();
+    const bool writing = vtks.busy();
     sim.dt = sim.next_dt();
     {
       ScopedTimer tm(sim.timers["step"]);
@@ -440,8 +446,12 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       fail_step = sim.step;
       break;
     }
+    overlap.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count(),
+                writing || since_output < kOutputTail || vtks.busy());
+    ++since_output;
     if (sim.t >= next_out - eps_t || sim.t >= sim.tf - eps_t) {
       output(tot);
+      since_output = 0;
       while (next_out <= sim.t + eps_t) next_out += out_every;
       ScopedTimer tm(sim.timers["output"]);
       healthy = checkpoint_bytes(sim);
@@ -486,7 +496,9 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
     }
   }
   const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  const auto drain_start = std::chrono::steady_clock::now();
   vtks.wait();
+  const double drain_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - drain_start).count();
   series.close();
   fs::rename(dir + "/series.csv.tmp", dir + "/series.csv");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -505,6 +517,17 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
     timings[k] = v - before;
     if (before > 0) setup_timings[k] = before;
   }
+  // Output's whole cost to the run: its own time in the loop, what it slowed the steps beside it
+  // by, and the wait for the last file; as a fraction of the run without it.
+  const double out_in_loop = timings.value("output", 0.0), out_total = out_in_loop + overlap.excess_s() + drain_s;
+  const json output_cost = {
+      {"in_loop_s", out_in_loop},
+      {"overlap_steps", overlap.steps()},
+      {"overlap_excess_s", overlap.excess_s()},
+      {"drain_s", drain_s},
+      {"total_s", out_total},
+      {"of_run_without", loop_s + drain_s - out_total > 0 ? json(out_total / (loop_s + drain_s - out_total)) : json(nullptr)},
+  };
   json summary = {
       {"scene", sim.name},
       {"scene_file", sim.scene_file},
@@ -531,6 +554,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       {"checkpoint_t", checkpoint_t >= 0 ? json(checkpoint_t) : json(nullptr)},
       {"metrics", metrics},
       {"timings_s", timings},
+      {"output_cost", output_cost},
       {"setup_s", std::chrono::duration<double>(loop_start - t_build).count()},
       {"setup_timings_s", setup_timings},
       {"fields", sim.store.names()},

@@ -66,6 +66,29 @@ TEST(Cli, TimingsCoverTheStepLoopAndTheSetUpIsApart) {
   EXPECT_LE(t.at("step").get<double>(), loop);
 }
 
+// summary.json's output_cost adds up: output's own time in the loop (the output timer), the
+// excess of the steps beside a background write, and the wait for the last file.
+TEST(Cli, OutputCostAddsItsPartsAndCountsTheStepsBesideAWrite) {
+  const std::string out = tmp("output_cost");
+  std::string log;
+  // A snapshot at every step: every step runs after an output.
+  ASSERT_EQ(run_cli("run " + small_tg() + " --out " + out + " --force --set output.every=1e-9", &log), 0) << log;
+  json s = json::parse(std::ifstream(out + "/summary.json"));
+  const json& c = s.at("output_cost");
+  EXPECT_DOUBLE_EQ(c.at("in_loop_s").get<double>(), s.at("timings_s").at("output").get<double>());
+  EXPECT_NEAR(c.at("total_s").get<double>(),
+              c.at("in_loop_s").get<double>() + c.at("overlap_excess_s").get<double>() + c.at("drain_s").get<double>(), 1e-12);
+  EXPECT_GT(c.at("in_loop_s").get<double>(), 0.0);
+  EXPECT_GE(c.at("drain_s").get<double>(), 0.0);
+  EXPECT_EQ(c.at("overlap_steps").get<long>(), s.at("steps").get<long>());
+  const double without = s.at("loop_s").get<double>() + c.at("drain_s").get<double>() - c.at("total_s").get<double>();
+  EXPECT_NEAR(c.at("of_run_without").get<double>(), c.at("total_s").get<double>() / without, 1e-12);
+  // Without output files or rows after t = 0, only the two steps after the t = 0 output count.
+  ASSERT_EQ(run_cli("run " + small_tg() + " --out " + out + " --force --set output.vtk=false --set output.every=1e9", &log), 0) << log;
+  s = json::parse(std::ifstream(out + "/summary.json"));
+  EXPECT_EQ(s.at("output_cost").at("overlap_steps").get<long>(), 2);
+}
+
 TEST(Cli, MalformedJsonGivesLineAndColumn) {
   const std::string p = write("bad.json", "{\n  \"dim\": 2,\n  \"dx\": 0.1,,\n}\n");
   std::string log;

@@ -2,6 +2,7 @@
 #include "test_helpers.hpp"
 
 #include <meniscus/error.hpp>
+#include <meniscus/output.hpp>
 #include <meniscus/registry.hpp>
 
 #include <fmt/format.h>
@@ -205,11 +206,15 @@ TEST(Core, HFactorAddsAKernelClassServedByTheSameList) {
     for (Index k = b; k < m; ++k) {
       ASSERT_LT(nl.r[k], s0);
       ASSERT_GT(nl.classes[0].w[k], 0.0);
-      if (k > b + 1) ASSERT_LT(nl.j[k - 1], nl.j[k]);
+      if (k > b + 1) {
+        ASSERT_LT(nl.j[k - 1], nl.j[k]);
+      }
     }
     for (Index k = m; k < e; ++k) {
       ASSERT_GE(nl.r[k], s0);
-      if (k > m) ASSERT_LT(nl.j[k - 1], nl.j[k]);
+      if (k > m) {
+        ASSERT_LT(nl.j[k - 1], nl.j[k]);
+      }
     }
     narrow += m - b;
     all += e - b;
@@ -337,4 +342,38 @@ TEST(Core, RegionJitterDisplacesWithinBoundsReproducibly) {
   EXPECT_LE(max_off, 0.1 * 0.05 + 1e-15);
   EXPECT_GT(max_off, 0.05 * 0.05);  // 400 draws: the largest is close to the bound
   EXPECT_LT(min_off, max_off);
+}
+
+// The output meter's arithmetic on step times with known answers: each overlapped step counts its
+// excess over the median of the quiet steps before it.
+TEST(Core, OverlapMeterCountsExcessOverTheRecentQuietMedian) {
+  OverlapMeter m;
+  for (int k = 0; k < 10; ++k) m.add(1.0, false);
+  m.add(10.0, false);  // a spike (a rebuild, the machine): the median ignores it
+  for (int k = 0; k < 3; ++k) m.add(1.5, true);
+  EXPECT_EQ(m.steps(), 3);
+  EXPECT_DOUBLE_EQ(m.excess_s(), 1.5);
+  // The baseline follows the machine: after a window of slower quiet steps the same overlapped
+  // step costs less.
+  for (int k = 0; k < OverlapMeter::kQuiet; ++k) m.add(1.25, false);
+  m.add(1.5, true);
+  EXPECT_DOUBLE_EQ(m.excess_s(), 1.75);
+  // A step faster than its baseline gives back (noise cancels rather than accumulates).
+  m.add(1.0, true);
+  EXPECT_DOUBLE_EQ(m.excess_s(), 1.5);
+  EXPECT_EQ(m.steps(), 5);
+}
+
+TEST(Core, OverlapMeterSettlesStepsBeforeTheFirstQuietOnes) {
+  OverlapMeter m;
+  m.add(3.0, true);  // the writes of t = 0, before any quiet step
+  m.add(2.0, true);
+  EXPECT_EQ(m.excess_s(), 0.0);  // no baseline yet
+  m.add(1.0, false);
+  m.add(1.0, false);
+  EXPECT_DOUBLE_EQ(m.excess_s(), 3.0);  // against the quiet steps seen so far
+  for (int k = 0; k < 3; ++k) m.add(1.0, false);
+  for (int k = 0; k < 20; ++k) m.add(0.5, false);  // later quiet steps no longer move the early ones
+  EXPECT_DOUBLE_EQ(m.excess_s(), 3.0);
+  EXPECT_EQ(m.steps(), 2);
 }
