@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <random>
 #include <set>
 #include <string>
@@ -131,12 +132,10 @@ void BM_NeighbourSelect(benchmark::State& st) {
 // spline, h = 1.3 dx): us per particle-step, plus the share of the step spent in each part.
 const char* kSchemes[] = {"wcsph", "csf", "momentum_conserving", "singularity_removal", "adami_2010", "shadloo_yildiz_2011"};
 
+// The benchmarks' scene: `scheme` on the static droplet with about n particles; null (and the
+// benchmark skipped with the reason) if it does not build.
 template <int D>
-void BM_Step(benchmark::State& st) {
-  const std::string scheme = kSchemes[st.range(0)];
-  const long n = st.range(1);
-  const int threads = static_cast<int>(st.range(2));
-  omp_set_num_threads(threads);
+std::unique_ptr<Simulation<D>> bench_simulation(const std::string& scheme, long n, benchmark::State& st) {
   const double dx = 1.0 / std::round(std::pow(static_cast<double>(n), 1.0 / D));  // a whole number of particles per box
   json scene = json::parse(R"({"name": "bench", "dim": 2, "domain": {"min": [0, 0], "max": [1, 1], "periodic": [true, true]},
     "h_over_dx": 1.3, "kernel": "quintic_spline",
@@ -153,13 +152,22 @@ void BM_Step(benchmark::State& st) {
     scene["domain"] = json::parse(R"({"min": [0, 0, 0], "max": [1, 1, 1], "periodic": [true, true, true]})");
     scene["regions"][1] = json::parse(R"({"shape": "sphere", "center": [0.5, 0.5, 0.5], "radius": 0.25, "fluid": "inner"})");
   }
-  std::unique_ptr<Simulation<D>> sim;
   try {
-    sim = build_simulation<D>(load_scene_json(scene, std::string(MENISCUS_SOURCE_DIR) + "/scenes/bench.json", {}));
+    return build_simulation<D>(load_scene_json(scene, std::string(MENISCUS_SOURCE_DIR) + "/scenes/bench.json", {}));
   } catch (const std::exception& e) {
     st.SkipWithError(e.what());
-    return;
+    return nullptr;
   }
+}
+
+template <int D>
+void BM_Step(benchmark::State& st) {
+  const std::string scheme = kSchemes[st.range(0)];
+  const long n = st.range(1);
+  const int threads = static_cast<int>(st.range(2));
+  omp_set_num_threads(threads);
+  auto sim = bench_simulation<D>(scheme, n, st);
+  if (!sim) return;
   sim->evaluate();
   sim->integrator->init(*sim);
   const double dt = 0.5 * sim->stable_dt();
@@ -228,6 +236,62 @@ void BM_Step(benchmark::State& st) {
   st.SetLabel(scheme);
 }
 
+// The two-thread speedup measured inside one process, on the same evolving state (a run's results
+// do not depend on the thread count, bit for bit): segments of reorder_every steps, each opening
+// with a reorder as in a run, alternately on one and on two threads (OMP_WAIT_POLICY as inherited).
+// Separate runs on a shared machine differ by more than the speedup is judged to (its memory
+// bandwidth drifts over seconds to minutes); neighbouring segments see the same machine, so each
+// round (a segment on each thread count, their order swapped every round) gives one ratio, and the
+// median of the rounds' ratios is the figure. The iterations are the rounds.
+template <int D>
+void BM_ThreadAlternation(benchmark::State& st) {
+  const std::string scheme = kSchemes[st.range(0)];
+  omp_set_num_threads(2);
+  auto sim = bench_simulation<D>(scheme, st.range(1), st);
+  if (!sim) return;
+  sim->evaluate();
+  sim->integrator->init(*sim);
+  const double dt = 0.5 * sim->stable_dt();
+  const long seg = sim->reorder_every > 0 ? sim->reorder_every : 50;
+  // Warm-up: every buffer touched, by both threads.
+  if (sim->reorder_every > 0) sim->reorder();
+  for (int k = 0; k < 5; ++k) sim->integrator->step(*sim, dt);
+  using clock = std::chrono::steady_clock;
+  std::vector<double> one, two, ratio;
+  long round = 0;
+  for (auto _ : st) {
+    double s[3] = {0, 0, 0};
+    for (int q = 0; q < 2; ++q) {
+      const int threads = (round + q) % 2 == 0 ? 1 : 2;
+      omp_set_num_threads(threads);
+      const auto t0 = clock::now();
+      if (sim->reorder_every > 0) sim->reorder();
+      for (long k = 0; k < seg; ++k) sim->integrator->step(*sim, dt);
+      s[threads] = std::chrono::duration<double>(clock::now() - t0).count();
+    }
+    one.push_back(s[1]);
+    two.push_back(s[2]);
+    ratio.push_back(s[1] / s[2]);
+    ++round;
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const std::size_t m = v.size() / 2;
+    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+  };
+  const double np = sim->store.size(), per = 1e6 / (np * seg);
+  st.counters["particles"] = np;
+  st.counters["steps_per_segment"] = static_cast<double>(seg);
+  st.counters["speedup"] = median(ratio);
+  st.counters["speedup_min"] = ratio.empty() ? 0.0 : *std::min_element(ratio.begin(), ratio.end());
+  st.counters["speedup_max"] = ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end());
+  st.counters["us_per_particle_step_1"] = per * median(one);
+  st.counters["us_per_particle_step_2"] = per * median(two);
+  st.SetLabel(scheme);
+}
+
 // The machine's memory bandwidth, the ceiling of every pass that streams pair arrays far larger than
 // the caches (j, r, w, f: tens of MB at 1e5 particles). kind 0 reads two arrays (a dot product),
 // kind 1 is STREAM's triad c = a + s b (bytes counted as STREAM does: two reads and a write, not the
@@ -279,6 +343,10 @@ BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {10000}, {1, 2}})->Unit(
 BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(12);
 BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1}, {1000000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(BM_Step<3>)->ArgsProduct({{0, 1}, {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+// csf on the static droplet, the issue's target case; one iteration is a round of two segments.
+BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 10000})->Iterations(20)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 100000})->Iterations(8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 1000000})->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourSelect<2>)->ArgsProduct({{10000, 100000}, {5, 15}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourSelect<3>)->ArgsProduct({{100000}, {5, 15}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourBuild<2>)->ArgsProduct({{10000, 100000, 1000000}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -309,7 +309,7 @@ def measure(a):
     loads = []  # (what, load before, load after)
 
     # ---- Google Benchmark: full step per scheme at 1e4 / 1e5 (1 and 2 threads), neighbour build.
-    steps_b, nb_b, sel_b, reb_b, bw_b, bench_cmds, bench_ctx = [], [], [], [], [], [], {}
+    steps_b, nb_b, sel_b, reb_b, bw_b, alt_b, bench_cmds, bench_ctx = [], [], [], [], [], [], [], {}
     if not a.no_bench:
         # The machine's memory bandwidth with one and two threads (the ceiling of the passes that
         # stream pair arrays), three repetitions each, every one kept.
@@ -340,6 +340,10 @@ def measure(a):
         else:
             groups.append(("neighbour build, one thread, uniform", r"^BM_NeighbourBuild<2>/10000/0/" if a.quick else
                            r"^BM_NeighbourBuild<(2>/[0-9]+|3>/(10000|100000))/0/", True, None))
+        # The two-thread speedup inside one process: one and two threads alternating every 50 steps.
+        alt_sizes = "10000" if a.quick else "10000|100000|1000000" if a.full else "10000|100000"
+        groups.append(("two-thread speedup, one and two threads alternating in one process",
+                       rf"^BM_ThreadAlternation<2>/1/({alt_sizes})/", False, None))
         groups.append(("pair selection from a Verlet list, one thread", r"^BM_NeighbourSelect<2>/" if a.quick else r"^BM_NeighbourSelect<", True, None))
         groups.append(("Verlet rebuild between reorders, one thread", r"^BM_VerletRebuild<2>/10000/" if a.quick else r"^BM_VerletRebuild<", True, None))
         for what, filt, one, policy in groups:
@@ -350,6 +354,11 @@ def measure(a):
             for b in bs:
                 if b["name"].startswith("BM_Step"):
                     steps_b.append(dict(parse_step(b), policy=policy))
+                elif b["name"].startswith("BM_ThreadAlternation"):
+                    alt_b.append(dict(scheme=b.get("label", "csf"), particles=int(b["particles"]), rounds=b["iterations"],
+                                      steps=int(b["steps_per_segment"]), speedup=b["speedup"], lo=b["speedup_min"],
+                                      hi=b["speedup_max"], us1=b["us_per_particle_step_1"], us2=b["us_per_particle_step_2"],
+                                      wall_s=b["real_time"] * b["iterations"] / 1000))
                 elif b["name"].startswith("BM_VerletRebuild"):
                     parts = b["name"].split("/")
                     reb_b.append(dict(dim=int(parts[0][-2]), particles=int(b["particles"]), moved=int(parts[2]) / 100,
@@ -484,7 +493,7 @@ def measure(a):
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, reb_b=reb_b, bw_b=bw_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
+    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, reb_b=reb_b, bw_b=bw_b, alt_b=alt_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
 
 
 def main():
@@ -537,6 +546,7 @@ def main():
     sel_b = raw.get("sel_b", [])
     reb_b = raw.get("reb_b", [])
     bw_b = raw.get("bw_b", [])  # raw figures older than BM_MemoryBandwidth: none
+    alt_b = raw.get("alt_b", [])  # raw figures older than BM_ThreadAlternation: none
     # Two threads over one for each memory-bandwidth kernel, from the fastest repetition of each.
     bw_best = {}
     for b in bw_b:
@@ -584,6 +594,17 @@ def main():
                             ", ".join(f"{v:.2f}x (N={n})" for n, v in sp_big), verdict(min(v for _, v in sp_big) >= T_SPEEDUP),
                             notes("2 threads on a 2-core machine shared with other jobs" if loaded else "",
                                   best_of, bw_note)))
+    # The same inside one process, where both thread counts see the same machine (BM_ThreadAlternation).
+    alt_big = [b for b in alt_b if b["particles"] >= 99000] or (alt_b[-1:] if a.quick else [])
+    if alt_big:
+        targets.append((f">= {T_SPEEDUP:g}x with 2 threads over 1 at N >= 1e5 (Google Benchmark, target case, one and two "
+                        "threads alternating in one process, OMP_WAIT_POLICY unset)",
+                        ", ".join(f"{b['speedup']:.2f}x (N={b['particles']})" for b in alt_big),
+                        verdict(min(b["speedup"] for b in alt_big) >= T_SPEEDUP),
+                        notes("median over rounds of the ratio of neighbouring segments (" +
+                              "; ".join(f"N={b['particles']}: {b['rounds']} rounds, {b['lo']:.2f}x-{b['hi']:.2f}x" for b in alt_big) +
+                              f"), {alt_big[0]['steps']} steps per segment, each opening with a reorder as in a run; see "
+                              "'Two threads against one in one process'", bw_note)))
     for policy in (None, "passive"):
         bsp = {}
         for b in steps_b:
@@ -834,6 +855,22 @@ def main():
                      f"{fmt(spd) + 'x' if spd else ''} | {s['_rss_bytes'] / 1e6:.0f} | {s['_load'][0][0]:.2f} / {s['_load'][1][0]:.2f} | `{s['_cmd']}` |")
         L += [""] + [f"- {x}" for x in skipped] + ([""] if skipped else [])
         L += two_thread_parts(scal)
+    if alt_b:
+        cmd = next((c for w, c, _, _ in bench_cmds if w.startswith("two-thread speedup")), "")
+        L += ["### Two threads against one in one process (Google Benchmark `BM_ThreadAlternation`)", "",
+              "The target case as in `BM_Step` (csf, static droplet, quintic, h = 1.3 dx, fixed dt), run in segments of "
+              "reorder_every steps, each opening with a reorder as a run does, alternately on one and two threads "
+              "(OMP_WAIT_POLICY unset) on the same evolving state: a run's results do not depend on the thread count, bit "
+              "for bit. Separate runs of this shared machine differ by more than the 1.8x is judged to; segments next to "
+              "each other see the same machine. A round is one segment on each thread count (the order swapped every "
+              "round); the speedup is the median of the rounds' ratios, with their range. "
+              f"Command: `{cmd}`.", "",
+              "| particles | rounds | steps per segment | us/particle-step, 1 thread (median) | 2 threads (median) | speedup (median of rounds) | rounds' range | wall s |",
+              "|---|---|---|---|---|---|---|---|"]
+        for b in alt_b:
+            L.append(f"| {b['particles']} | {b['rounds']} | {b['steps']} | {b['us1']:.3g} | {b['us2']:.3g} | {b['speedup']:.2f}x | "
+                     f"{b['lo']:.2f}x-{b['hi']:.2f}x | {b['wall_s']:.3g} |")
+        L += [""]
     if charts:
         L += ["![us per particle-step against N](img/perf_scaling.png)", ""]
 
