@@ -341,7 +341,7 @@ BENCHMARK(BM_MemoryBandwidth)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kM
 // twice (a 1-iteration probe, then the real run) and pay the setup twice.
 BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {10000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(12);
-BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1}, {1000000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {1000000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK(BM_Step<3>)->ArgsProduct({{0, 1}, {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 // csf on the static droplet, the target case; one iteration is a round of two segments.
 BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 10000})->Iterations(20)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -328,7 +328,7 @@ def measure(a):
         sizes = ["10000"] + ([] if a.quick else ["100000"]) + (["1000000"] if a.full else [])
         groups = []
         for n in sizes:
-            sch = "[01]" if n == "1000000" else "[0-9]+"
+            sch = "[0-9]+"
             groups.append((f"step, 2D, {n} particles, one thread", rf"^BM_Step<2>/{sch}/{n}/1/", False, None))
             groups.append((f"step, 2D, {n} particles, two threads", rf"^BM_Step<2>/{sch}/{n}/2/", False, None))
             groups.append((f"step, 2D, {n} particles, two threads, passive", rf"^BM_Step<2>/{sch}/{n}/2/", False, "passive"))
@@ -612,11 +612,13 @@ def main():
                 bsp.setdefault((b["scheme"], b["particles"]), {})[b["threads"]] = b["us"]
         bsp = {k: v[1] / v[2] for k, v in bsp.items() if 1 in v and 2 in v}
         if bsp:
-            # --full adds two schemes at 1e6: each figure then names its N.
+            # --full adds 1e6: each figure then names its N (raw figures from before every scheme ran
+            # at 1e6 name the two that did).
             several = len({n for _, n in bsp}) > 1
             at = "every scheme at 1e5"
             if several:
-                at += ", " + ", ".join(sorted({s for s, n in bsp if n > 200000})) + " at 1e6"
+                big = sorted({s for s, n in bsp if n > 200000})
+                at += " and 1e6" if set(big) >= {s for s, _ in bsp} else ", " + ", ".join(big) + " at 1e6"
             by_size = sorted(bsp.items(), key=lambda kv: (kv[0][1], kv[0][0]))
             targets.append((f"the same in Google Benchmark, {at} (two threads, {policy_label(policy)})",
                             ", ".join(f"{s} {v:.2f}x" + (f" (N={n})" if several else "") for (s, n), v in by_size),
