@@ -258,20 +258,31 @@ void BM_ThreadAlternation(benchmark::State& st) {
   for (int k = 0; k < 5; ++k) sim->integrator->step(*sim, dt);
   using clock = std::chrono::steady_clock;
   std::vector<double> one, two, ratio;
+  // Each timer's seconds in the segments (summary.json's parts), paired the same way.
+  std::map<std::string, std::vector<double>> part_one, part_ratio;
   long round = 0;
   for (auto _ : st) {
     double s[3] = {0, 0, 0};
+    std::map<std::string, double> parts[3];
     for (int q = 0; q < 2; ++q) {
       const int threads = (round + q) % 2 == 0 ? 1 : 2;
       omp_set_num_threads(threads);
+      sim->timers.clear();
       const auto t0 = clock::now();
       if (sim->reorder_every > 0) sim->reorder();
       for (long k = 0; k < seg; ++k) sim->integrator->step(*sim, dt);
       s[threads] = std::chrono::duration<double>(clock::now() - t0).count();
+      parts[threads] = sim->timers;
     }
     one.push_back(s[1]);
     two.push_back(s[2]);
     ratio.push_back(s[1] / s[2]);
+    for (const auto& [k, v] : parts[1]) {
+      const auto it = parts[2].find(k);
+      if (it == parts[2].end() || !(it->second > 0)) continue;
+      part_one[k].push_back(v / s[1]);
+      part_ratio[k].push_back(v / it->second);
+    }
     ++round;
   }
   omp_set_num_threads(omp_get_num_procs());
@@ -289,6 +300,12 @@ void BM_ThreadAlternation(benchmark::State& st) {
   st.counters["speedup_max"] = ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end());
   st.counters["us_per_particle_step_1"] = per * median(one);
   st.counters["us_per_particle_step_2"] = per * median(two);
+  // Per part of at least 1% of the one-thread segments: its share there and its own speedup.
+  for (const auto& [k, v] : part_one) {
+    if (k == "step" || median(v) < 0.01) continue;
+    st.counters["share_1:" + k] = median(v);
+    st.counters["speedup:" + k] = median(part_ratio[k]);
+  }
   st.SetLabel(scheme);
 }
 
