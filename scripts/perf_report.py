@@ -358,7 +358,9 @@ def measure(a):
                     alt_b.append(dict(scheme=b.get("label", "csf"), particles=int(b["particles"]), rounds=b["iterations"],
                                       steps=int(b["steps_per_segment"]), speedup=b["speedup"], lo=b["speedup_min"],
                                       hi=b["speedup_max"], us1=b["us_per_particle_step_1"], us2=b["us_per_particle_step_2"],
-                                      wall_s=b["real_time"] * b["iterations"] / 1000))
+                                      wall_s=b["real_time"] * b["iterations"] / 1000,
+                                      parts={k[len("speedup:"):]: (b.get("share_1:" + k[len("speedup:"):]), v)
+                                             for k, v in b.items() if k.startswith("speedup:")}))
                 elif b["name"].startswith("BM_VerletRebuild"):
                     parts = b["name"].split("/")
                     reb_b.append(dict(dim=int(parts[0][-2]), particles=int(b["particles"]), moved=int(parts[2]) / 100,
@@ -373,7 +375,7 @@ def measure(a):
                                      neighbours=b["neighbours"], ns=b["ns_per_particle"]))
 
     # ---- meniscus run measurements.
-    mem, outp, scal, skipped = [], [], [], []
+    mem, outp, outp_big, scal, skipped = [], [], [], [], []
     out_every = None
     prof = None
     if not a.no_runs:
@@ -428,6 +430,18 @@ def measure(a):
                                            f"out_every_{threads}_{k}", policy))
             outp.append(((threads, policy), res))
         loads.append((f"output overhead runs (square droplet, {n_steps} steps, 1 thread and 2 threads passive, {out_reps} repeats)", la0, loadavg()))
+        if a.full:
+            # The same at 1e5 particles (a snapshot ten times larger), with output only: the runs'
+            # own account (summary.json output_cost) needs no run without output to compare with.
+            big_sets = ["dx=0.00316", "time.max_steps=300"]
+            probe = run("scenes/square_droplet.json", ["dx=0.00316", "time.max_steps=10"] + NO_OUTPUT, 1, tmp, "out_probe_big")
+            big_every = 100 * probe.get("t_end", 0) / max(1, probe.get("steps", 1))
+            la0 = loadavg()
+            for threads, policy in ((1, None), (2, "passive")):
+                outp_big.append(((threads, policy), [run("scenes/square_droplet.json", big_sets + [f"output.every={big_every:.6g}"], threads,
+                                                         tmp, f"out_big_{threads}_{k}", policy) for k in range(2)]))
+            loads.append(("output overhead runs, 1e5 particles (square droplet, 300 steps, 1 thread and 2 threads passive, 2 each)",
+                          la0, loadavg()))
 
         # (c) scaling: the target case at N = 1e4, 1e5, 1e6: one thread, two threads as they come
         # (OMP_WAIT_POLICY unset) and two threads with OMP_WAIT_POLICY=passive. The step counts are
@@ -493,7 +507,7 @@ def measure(a):
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, reb_b=reb_b, bw_b=bw_b, alt_b=alt_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
+    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, reb_b=reb_b, bw_b=bw_b, alt_b=alt_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, outp_big=outp_big, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
 
 
 def main():
@@ -557,6 +571,7 @@ def main():
                " (BM_MemoryBandwidth, fastest of 3): the most a pass that waits on memory can gain (the pair passes "
                "mostly read; the pair selection and the kernel fill write a stream, like the triad)") if bw_ratio else ""
     mem, outp, scal, skipped, prof, out_every = raw["mem"], raw["outp"], raw["scal"], raw["skipped"], raw["prof"], raw["out_every"]
+    outp_big = raw.get("outp_big", [])  # --full, and raw figures newer than summary.json's output_cost
 
     # ================================================================ figures
     targets = []  # (target, figure, verdict, note)
@@ -710,6 +725,20 @@ def main():
                          "metrics, healthy-state copy) + the steps beside a background write (and the 2 after each output) over "
                          "the median of the 15 quiet steps before them + the wait for the last file, over the run's time "
                          "without them" if direct is not None else "")))
+
+    big_ov = []
+    for (threads, policy), runs in outp_big:
+        costs = [r["output_cost"] for r in runs if r.get("output_cost", {}).get("of_run_without") is not None]
+        if costs:
+            big_ov.append(dict(threads=threads, policy=policy, runs=runs, costs=costs, worst=max(c["of_run_without"] for c in costs)))
+    for o in big_ov:
+        r0 = o["runs"][0]
+        targets.append((f"the same at {r0.get('particles')} particles ({cfg_label(o['threads'], o['policy'])})",
+                        f"{o['worst']:+.1%} measured inside the runs (worst of {len(o['costs'])}: " +
+                        ", ".join(f"{c['of_run_without']:+.1%}" for c in o["costs"]) + ")",
+                        verdict(o["worst"] <= T_OUTPUT),
+                        f"square droplet, {r0.get('steps')} steps, {r0.get('_series_rows')} outputs incl. t = 0; summary.json's "
+                        "`output_cost.of_run_without`, as above (no runs without output needed)"))
 
     # 6. PySPH.
     py = None
@@ -873,6 +902,22 @@ def main():
             L.append(f"| {b['particles']} | {b['rounds']} | {b['steps']} | {b['us1']:.3g} | {b['us2']:.3g} | {b['speedup']:.2f}x | "
                      f"{b['lo']:.2f}x-{b['hi']:.2f}x | {b['wall_s']:.3g} |")
         L += [""]
+        with_parts = [b for b in alt_b if b.get("parts")]
+        if with_parts:
+            names = sorted({k for b in with_parts for k in b["parts"]}, key=lambda k: -(with_parts[-1]["parts"].get(k, (0, 0))[0] or 0))
+            L += ["Each timer of the same segments (summary.json's parts; at least 1% of the one-thread segments), paired the same "
+                  "way: its share of the one-thread segments and its own two-thread speedup (medians over the rounds). In the "
+                  "fused 2D kernel fill the kernel timer is thread 0's.", "",
+                  "| part | " + " | ".join(f"N={b['particles']}: share (1 thread) | speedup" for b in with_parts) + " |",
+                  "|---" * (1 + 2 * len(with_parts)) + "|"]
+            for k in names:
+                cells = []
+                for b in with_parts:
+                    sh, sp = b["parts"].get(k, (None, None))
+                    cells.append(f"{sh:.1%} | {sp:.2f}x" if sh is not None and sp is not None else " | ")
+                L.append(f"| {k} | " + " | ".join(cells) + " |")
+            L.append("| whole segment | " + " | ".join(f"100% | {b['speedup']:.2f}x" for b in with_parts) + " |")
+            L += [""]
     if charts:
         L += ["![us per particle-step against N](img/perf_scaling.png)", ""]
 
@@ -1016,6 +1061,15 @@ def main():
                     f"{c['of_run_without']:+.2%}" if c and c.get("of_run_without") is not None else " | | | | ")
             L.append(f"| {cfg_label(o['threads'], o['policy'])} | {o['none']['wall_s']:.3g} | {o['every']['wall_s']:.3g} | {o['outputs']} | {o['extra']:+.1%} | "
                      f"{o['timer']:.1%} | {cols} | {o['none']['_load'][0][0]:.2f} / {o['every']['_load'][1][0]:.2f} |")
+        for o in big_ov:
+            for r in o["runs"]:
+                c = r.get("output_cost") or {}
+                if c.get("of_run_without") is None:
+                    continue
+                L.append(f"| {cfg_label(o['threads'], o['policy'])}, {r.get('particles')} particles, {r.get('steps')} steps | | {r['wall_s']:.3g} | "
+                         f"{r['_series_rows']} | | {r['timings_s'].get('output', 0) / r['loop_s']:.1%} | {c['in_loop_s']:.3g} | {c['overlap_steps']} | "
+                         f"{c['overlap_excess_s']:+.3g} | {c['drain_s']:.3g} | {c['of_run_without']:+.2%} | "
+                         f"{r['_load'][0][0]:.2f} / {r['_load'][1][0]:.2f} |")
         L += ["", "All runs (wall s): " + "; ".join(
             f"{cfg_label(o['threads'], o['policy'])}: none " + ", ".join(f"{r['wall_s']:.3g}" for r in res["none"] if r.get("wall_s")) +
             " / every100 " + ", ".join(f"{r['wall_s']:.3g}" for r in res["every100"] if r.get("wall_s")) +
