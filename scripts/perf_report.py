@@ -172,7 +172,7 @@ def machine():
         build_type=cache_value(cache, "CMAKE_BUILD_TYPE"),
         flags_release=cache_value(cache, "CMAKE_CXX_FLAGS_RELEASE"), flags=cache_value(cache, "CMAKE_CXX_FLAGS"),
         native=cache_value(cache, "MENISCUS_NATIVE"),
-        rev=rev + (" (with uncommitted changes to tracked files)" if dirty else ""),
+        rev=rev + (" (with uncommitted changes to tracked files: " + ", ".join(l.split(maxsplit=1)[-1] for l in dirty.splitlines()) + ")" if dirty else ""),
         binaries=binaries(), date=datetime.datetime.now().isoformat(timespec="minutes"))
 
 
