@@ -155,7 +155,7 @@ class AdamiCurvature : public Equation<D> {
     double* kappa = ctx.scalar("kappa");
     const double d = static_cast<double>(dim_);
     const bool reliable_only = reliable_only_;
-    for_each_particle(ctx.n(), [&](Index i) {
+    for_each_particle_sparse(ctx.n(), [&](Index i) {
       if (N[i] == 0.0) {
         kappa[i] = 0.0;
         return;

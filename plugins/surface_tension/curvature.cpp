@@ -76,7 +76,7 @@ class InterfaceCurvature : public Equation<D> {
 
   template <class Vol>
   void corrected(const StageContext<D>& ctx, const Vol vol, const Vec<D>* nh, const double* N, double* kappa) const {
-    for_each_particle(ctx.n(), [&](Index i) {
+    for_each_particle_sparse(ctx.n(), [&](Index i) {
       if (N[i] == 0.0) {
         kappa[i] = 0.0;
         return;

@@ -132,7 +132,7 @@ class Sy11Curvature : public Equation<D> {
     const double* V = ctx.scalar("V");
     double* kappa = ctx.scalar("kappa");
     const bool corrected = corrected_;
-    for_each_particle(ctx.n(), [&](Index i) {
+    auto body = [&](Index i) {
       if (corrected && N[i] == 0.0) {
         kappa[i] = 0.0;
         return;
@@ -147,7 +147,10 @@ class Sy11Curvature : public Equation<D> {
         fa += wb * q.w;
       }
       kappa[i] = corrected ? (fa > 0 ? k / fa : 0.0) : k;
-    });
+    };
+    // The corrected form works on the reliable normals only, a band around the interface.
+    if (corrected) for_each_particle_sparse(ctx.n(), body);
+    else for_each_particle(ctx.n(), body);
   }
 
  private:

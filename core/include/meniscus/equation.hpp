@@ -91,6 +91,16 @@ inline void for_each_particle(Index n, F&& body) {
   for (Index i = 0; i < n; ++i) body(i);
 }
 
+// for_each_particle for a pass whose work sits on a few particles (the interface: curvature over
+// reliable normals only), in dynamic chunks, so the threads share the interface however a static
+// split into halves would cut it. Each particle still writes only its own results, so they do not
+// depend on the schedule either.
+template <class F>
+inline void for_each_particle_sparse(Index n, F&& body) {
+#pragma omp parallel for schedule(dynamic, 512)
+  for (Index i = 0; i < n; ++i) body(i);
+}
+
 template <int D>
 class Equation {
  public:
