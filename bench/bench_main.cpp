@@ -160,6 +160,18 @@ std::unique_ptr<Simulation<D>> bench_simulation(const std::string& scheme, long 
   }
 }
 
+// The first evaluation, the integrator's start, and a warm-up (first touch of every buffer) that
+// opens with a reorder as the runner does at step 0; returns the fixed dt (half the stable one).
+template <int D>
+double warm_up(Simulation<D>& sim) {
+  sim.evaluate();
+  sim.integrator->init(sim);
+  const double dt = 0.5 * sim.stable_dt();
+  if (sim.reorder_every > 0) sim.reorder();
+  for (int k = 0; k < 5; ++k) sim.integrator->step(sim, dt);
+  return dt;
+}
+
 template <int D>
 void BM_Step(benchmark::State& st) {
   const std::string scheme = kSchemes[st.range(0)];
@@ -168,12 +180,7 @@ void BM_Step(benchmark::State& st) {
   omp_set_num_threads(threads);
   auto sim = bench_simulation<D>(scheme, n, st);
   if (!sim) return;
-  sim->evaluate();
-  sim->integrator->init(*sim);
-  const double dt = 0.5 * sim->stable_dt();
-  // Warm-up (first touch of every buffer), starting with a reorder as the runner does at step 0.
-  if (sim->reorder_every > 0) sim->reorder();
-  for (int k = 0; k < 5; ++k) sim->integrator->step(*sim, dt);
+  const double dt = warm_up(*sim);
   // The timed loop holds plain steps only; the extra cost of the reorder step (Morton sort, full
   // neighbour build) is measured once after it and amortised over reorder_every steps, as in a
   // run. (Reordering inside a loop of 3 iterations would count it once in 3 steps, not once in 50.)
@@ -249,13 +256,8 @@ void BM_ThreadAlternation(benchmark::State& st) {
   omp_set_num_threads(2);
   auto sim = bench_simulation<D>(scheme, st.range(1), st);
   if (!sim) return;
-  sim->evaluate();
-  sim->integrator->init(*sim);
-  const double dt = 0.5 * sim->stable_dt();
+  const double dt = warm_up(*sim);  // on two threads: every buffer touched by both
   const long seg = sim->reorder_every > 0 ? sim->reorder_every : 50;
-  // Warm-up: every buffer touched, by both threads.
-  if (sim->reorder_every > 0) sim->reorder();
-  for (int k = 0; k < 5; ++k) sim->integrator->step(*sim, dt);
   using clock = std::chrono::steady_clock;
   std::vector<double> one, two, ratio;
   // Each timer's seconds in the segments (summary.json's parts), paired the same way.

@@ -100,6 +100,25 @@ def one_two(scal, policy):
     return out
 
 
+def output_costs(runs):
+    """summary.json's output_cost of the runs that have one (raw figures before it: none)."""
+    return [r["output_cost"] for r in runs if r.get("wall_s") and r.get("output_cost", {}).get("of_run_without") is not None]
+
+
+def output_costs_str(costs):
+    """The worst of the runs' own output cost, with each run's."""
+    return (f"{max(c['of_run_without'] for c in costs):+.1%} measured inside the runs (worst of {len(costs)}: " +
+            ", ".join(f"{c['of_run_without']:+.1%}" for c in costs) + ")")
+
+
+def output_cost_cols(c):
+    """The output-overhead table's columns of one run's output_cost (blank cells without one)."""
+    if not c or c.get("of_run_without") is None:
+        return " | | | | "
+    return (f"{c['in_loop_s']:.3g} | {c['overlap_steps']} | {c['overlap_excess_s']:+.3g} | {c['drain_s']:.3g} | "
+            f"{c['of_run_without']:+.2%}")
+
+
 def two_thread_parts(scal):
     """Markdown lines: each timed part of the scaling runs, one thread against two (OMP_WAIT_POLICY
     unset), at every size; where the two-thread speedup of the whole step is lost."""
@@ -693,7 +712,7 @@ def main():
             # excess of the steps beside a background write over the quiet steps just before them,
             # and the wait for the last file, over the run without them. Measured inside each run, it
             # does not carry the run-to-run noise of the wall times.
-            costs = [r["output_cost"] for r in res["every100"] if r.get("wall_s") and r.get("output_cost", {}).get("of_run_without") is not None]
+            costs = output_costs(res["every100"])
             ov.append(dict(threads=threads, policy=policy, none=none, every=every, extra=every["wall_s"] / none["wall_s"] - 1,
                            spread=max(walls) / min(walls) - 1, within=within, runs=len(walls),
                            timer=every["timings_s"].get("output", 0) / every["loop_s"], outputs=every["_series_rows"],
@@ -706,9 +725,7 @@ def main():
         if direct is not None:
             # The measured cost inside the runs decides; the wall-time difference is shown beside it.
             judged = verdict(direct <= T_OUTPUT)
-            shown = (f"{direct:+.1%} measured inside the runs (worst of {len(o['costs'])}: " +
-                     ", ".join(f"{c['of_run_without']:+.1%}" for c in o["costs"]) +
-                     f"); wall time {o['extra']:+.1%} (best run of each kind)")
+            shown = output_costs_str(o["costs"]) + f"; wall time {o['extra']:+.1%} (best run of each kind)"
         else:
             judged = "**not resolved** (noise)" if unresolved else verdict(o["extra"] <= T_OUTPUT)
             shown = f"{o['extra']:+.1%} (output timer: {o['timer']:.1%} of the loop)"
@@ -728,15 +745,13 @@ def main():
 
     big_ov = []
     for (threads, policy), runs in outp_big:
-        costs = [r["output_cost"] for r in runs if r.get("output_cost", {}).get("of_run_without") is not None]
+        costs = output_costs(runs)
         if costs:
             big_ov.append(dict(threads=threads, policy=policy, runs=runs, costs=costs, worst=max(c["of_run_without"] for c in costs)))
     for o in big_ov:
         r0 = o["runs"][0]
         targets.append((f"the same at {r0.get('particles')} particles ({cfg_label(o['threads'], o['policy'])})",
-                        f"{o['worst']:+.1%} measured inside the runs (worst of {len(o['costs'])}: " +
-                        ", ".join(f"{c['of_run_without']:+.1%}" for c in o["costs"]) + ")",
-                        verdict(o["worst"] <= T_OUTPUT),
+                        output_costs_str(o["costs"]), verdict(o["worst"] <= T_OUTPUT),
                         f"square droplet, {r0.get('steps')} steps, {r0.get('_series_rows')} outputs incl. t = 0; summary.json's "
                         "`output_cost.of_run_without`, as above (no runs without output needed)"))
 
@@ -1056,19 +1071,15 @@ def main():
               "in loop s | steps beside writes | their excess s | drain s | cost (measured in the run) | loads |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for o in ov:
-            c = o["every"].get("output_cost")
-            cols = (f"{c['in_loop_s']:.3g} | {c['overlap_steps']} | {c['overlap_excess_s']:+.3g} | {c['drain_s']:.3g} | "
-                    f"{c['of_run_without']:+.2%}" if c and c.get("of_run_without") is not None else " | | | | ")
             L.append(f"| {cfg_label(o['threads'], o['policy'])} | {o['none']['wall_s']:.3g} | {o['every']['wall_s']:.3g} | {o['outputs']} | {o['extra']:+.1%} | "
-                     f"{o['timer']:.1%} | {cols} | {o['none']['_load'][0][0]:.2f} / {o['every']['_load'][1][0]:.2f} |")
+                     f"{o['timer']:.1%} | {output_cost_cols(o['every'].get('output_cost'))} | "
+                     f"{o['none']['_load'][0][0]:.2f} / {o['every']['_load'][1][0]:.2f} |")
         for o in big_ov:
             for r in o["runs"]:
-                c = r.get("output_cost") or {}
-                if c.get("of_run_without") is None:
+                if r.get("output_cost", {}).get("of_run_without") is None:
                     continue
                 L.append(f"| {cfg_label(o['threads'], o['policy'])}, {r.get('particles')} particles, {r.get('steps')} steps | | {r['wall_s']:.3g} | "
-                         f"{r['_series_rows']} | | {r['timings_s'].get('output', 0) / r['loop_s']:.1%} | {c['in_loop_s']:.3g} | {c['overlap_steps']} | "
-                         f"{c['overlap_excess_s']:+.3g} | {c['drain_s']:.3g} | {c['of_run_without']:+.2%} | "
+                         f"{r['_series_rows']} | | {r['timings_s'].get('output', 0) / r['loop_s']:.1%} | {output_cost_cols(r['output_cost'])} | "
                          f"{r['_load'][0][0]:.2f} / {r['_load'][1][0]:.2f} |")
         L += ["", "All runs (wall s): " + "; ".join(
             f"{cfg_label(o['threads'], o['policy'])}: none " + ", ".join(f"{r['wall_s']:.3g}" for r in res["none"] if r.get("wall_s")) +

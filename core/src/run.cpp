@@ -519,11 +519,12 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
   }
   // Output's whole cost to the run: its own time in the loop, what it slowed the steps beside it
   // by, and the wait for the last file; as a fraction of the run without it.
-  const double out_in_loop = timings.value("output", 0.0), out_total = out_in_loop + overlap.excess_s() + drain_s;
+  const double out_in_loop = timings.value("output", 0.0), out_excess = overlap.excess_s();
+  const double out_total = out_in_loop + out_excess + drain_s;
   const json output_cost = {
       {"in_loop_s", out_in_loop},
       {"overlap_steps", overlap.steps()},
-      {"overlap_excess_s", overlap.excess_s()},
+      {"overlap_excess_s", out_excess},
       {"drain_s", drain_s},
       {"total_s", out_total},
       {"of_run_without", loop_s + drain_s - out_total > 0 ? json(out_total / (loop_s + drain_s - out_total)) : json(nullptr)},

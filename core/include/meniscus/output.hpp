@@ -54,8 +54,9 @@ class VtkSeries {
 // each against the median of the last quiet steps before it. The wall times of whole runs with and
 // without output cannot show a few per cent on a shared machine (runs of one kind differ by more);
 // the local baseline follows the machine's drift. Steps that overlap before any quiet step was
-// seen (the write of t = 0) wait for the baseline of the first quiet steps. A Verlet rebuild or a
-// slow moment inside an overlapped step counts as output: the figure errs high, not low.
+// seen (the write of t = 0) wait for the baseline of the first quiet steps. Its biases err high: a
+// Verlet rebuild or a slow moment inside an overlapped step counts as output, while random noise
+// cancels (a step faster than its baseline counts negative).
 class OverlapMeter {
  public:
   static constexpr int kQuiet = 15;  // the baseline's window, in steps
@@ -74,12 +75,7 @@ class OverlapMeter {
   }
   long steps() const { return steps_; }
   // The overlapped steps' seconds beyond their baselines (early ones against the first quiet steps).
-  double excess_s() const {
-    double e = excess_;
-    if (!early_.empty() && nq_ > 0)
-      for (double s : early_) e += s - baseline();
-    return e;
-  }
+  double excess_s() const { return excess_ + (nq_ > 0 ? early_excess(baseline()) : 0.0); }
 
  private:
   static constexpr int kMinBaseline = 5;
@@ -90,9 +86,13 @@ class OverlapMeter {
     std::nth_element(q.begin(), q.begin() + m, q.begin() + nq_);
     return q[m];
   }
+  double early_excess(double b) const {
+    double e = 0;
+    for (double s : early_) e += s - b;
+    return e;
+  }
   void settle() {
-    const double b = baseline();
-    for (double s : early_) excess_ += s - b;
+    excess_ += early_excess(baseline());
     early_.clear();
   }
   std::array<double, kQuiet> quiet_{};
