@@ -17,6 +17,7 @@
 //          ESAIM: M2AN 40 (2006) 653-687 (sigma_i = (sigma_ij + sigma_ik - sigma_jk)/2, spreading).
 #include <meniscus/error.hpp>
 #include <meniscus/phases.hpp>
+#include <meniscus/types.hpp>  // before Eigen: see there
 
 #include <Eigen/Dense>
 

@@ -59,7 +59,7 @@ struct Bed {
   void rebuild_neighbours() {
     meniscus::NeighbourSearch<2> ns(domain, support());
     ns.build(store.vector("x"), n(), nl);
-    nl.classes = {{h, support(), {}, {}}};
+    nl.classes = {{h, support(), {}, {}, {}}};
     meniscus::fill_kernel_class(nl, 0, *kernel);
   }
 

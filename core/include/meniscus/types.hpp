@@ -1,6 +1,19 @@
 #pragma once
 // Basic types shared by the core and every plugin.
+// GCC 12 warns that the undefined pass-through operand of its own AVX-512 intrinsics "may be used
+// uninitialized" wherever Eigen's vector reductions and products are inlined (GCC bug 105593, fixed
+// in GCC 13; about 50 warnings in a native build on an AVX-512 machine). Eigen, which includes the
+// intrinsics' headers, is included here with those warnings off, so only the warnings located in
+// those headers are silenced. (A file that includes Eigen itself includes this header first.)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 #include <Eigen/Core>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #include <array>
 #include <cstdint>
 #include <limits>
