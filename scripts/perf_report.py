@@ -105,9 +105,19 @@ def output_costs(runs):
     return [r["output_cost"] for r in runs if r.get("wall_s") and r.get("output_cost", {}).get("of_run_without") is not None]
 
 
+def mean_dt(probe):
+    """The mean time step of a probe run's summary (output every 100 steps is 100 of them)."""
+    return probe.get("t_end", 0) / max(1, probe.get("steps", 1))
+
+
+def worst_output_cost(costs):
+    """The largest of the runs' own output costs (None without any)."""
+    return max((c["of_run_without"] for c in costs), default=None)
+
+
 def output_costs_str(costs):
     """The worst of the runs' own output cost, with each run's."""
-    return (f"{max(c['of_run_without'] for c in costs):+.1%} measured inside the runs (worst of {len(costs)}: " +
+    return (f"{worst_output_cost(costs):+.1%} measured inside the runs (worst of {len(costs)}: " +
             ", ".join(f"{c['of_run_without']:+.1%}" for c in costs) + ")")
 
 
@@ -431,9 +441,7 @@ def measure(a):
         n_steps = 300 if a.quick else 1000
         base_sets = ["time.max_steps=%d" % n_steps] + (["dx=0.02"] if a.quick else [])
         log("output overhead: square droplet, output every 100 steps vs none")
-        probe = run("scenes/square_droplet.json", base_sets + NO_OUTPUT, 1, tmp, "out_probe")
-        dt = probe.get("t_end", 0) / max(1, probe.get("steps", 1))
-        out_every = 100 * dt
+        out_every = 100 * mean_dt(run("scenes/square_droplet.json", base_sets + NO_OUTPUT, 1, tmp, "out_probe"))
         la0 = loadavg()
         # Two threads with passive waiting only: with libgomp's default spinning, a second thread on
         # a loaded 2-core machine makes the runs 10x slower and the comparison pure noise.
@@ -453,8 +461,8 @@ def measure(a):
             # The same at 1e5 particles (a snapshot ten times larger), with output only: the runs'
             # own account (summary.json output_cost) needs no run without output to compare with.
             big_sets = ["dx=0.00316", "time.max_steps=300"]
-            probe = run("scenes/square_droplet.json", ["dx=0.00316", "time.max_steps=10"] + NO_OUTPUT, 1, tmp, "out_probe_big")
-            big_every = 100 * probe.get("t_end", 0) / max(1, probe.get("steps", 1))
+            big_every = 100 * mean_dt(run("scenes/square_droplet.json", ["dx=0.00316", "time.max_steps=10"] + NO_OUTPUT, 1, tmp,
+                                          "out_probe_big"))
             la0 = loadavg()
             for threads, policy in ((1, None), (2, "passive")):
                 outp_big.append(((threads, policy), [run("scenes/square_droplet.json", big_sets + [f"output.every={big_every:.6g}"], threads,
@@ -716,7 +724,7 @@ def main():
             ov.append(dict(threads=threads, policy=policy, none=none, every=every, extra=every["wall_s"] / none["wall_s"] - 1,
                            spread=max(walls) / min(walls) - 1, within=within, runs=len(walls),
                            timer=every["timings_s"].get("output", 0) / every["loop_s"], outputs=every["_series_rows"],
-                           costs=costs, direct=max((c["of_run_without"] for c in costs), default=None)))
+                           costs=costs, direct=worst_output_cost(costs)))
     for o in ov:
         # Runs of one configuration further apart than the target itself, and a difference inside
         # that: these runs cannot tell whether the target holds (either verdict would be the noise's).
@@ -747,7 +755,7 @@ def main():
     for (threads, policy), runs in outp_big:
         costs = output_costs(runs)
         if costs:
-            big_ov.append(dict(threads=threads, policy=policy, runs=runs, costs=costs, worst=max(c["of_run_without"] for c in costs)))
+            big_ov.append(dict(threads=threads, policy=policy, runs=runs, costs=costs, worst=worst_output_cost(costs)))
     for o in big_ov:
         r0 = o["runs"][0]
         targets.append((f"the same at {r0.get('particles')} particles ({cfg_label(o['threads'], o['policy'])})",
