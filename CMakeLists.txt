@@ -64,6 +64,14 @@ set_target_properties(meniscus_core PROPERTIES OUTPUT_NAME meniscus EXPORT_NAME 
 # ---- built-in plugins: one file (pair) each; adding one needs no edit here ----------------------
 file(GLOB_RECURSE MENISCUS_PLUGIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/*.cpp)
 add_library(meniscus_plugins OBJECT ${MENISCUS_PLUGIN_SOURCES})
+# The kernels' batch loops are bound by arithmetic, not memory (quintic spline on a Xeon Ice Lake
+# server: about 1.3 ns per pair with 4-wide vectors, 1.0 with 8-wide), and GCC 12 tunes for 256-bit
+# vectors (on that Xeon and on CPUs it does not know) even where -march=native enables AVX-512.
+# Each lane computes what a scalar would, so W and f are unchanged, bit for bit.
+if(MENISCUS_NATIVE AND NOT MENISCUS_SANITIZE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  file(GLOB MENISCUS_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/kernels/*.cpp)
+  set_source_files_properties(${MENISCUS_KERNEL_SOURCES} PROPERTIES COMPILE_OPTIONS -mprefer-vector-width=512)
+endif()
 target_link_libraries(meniscus_plugins PUBLIC meniscus_core)
 
 # ---- the command line ------------------------------------------------------------------------------

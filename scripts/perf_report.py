@@ -18,6 +18,7 @@ build/perf_report.json; --from-json FILE rewrites the report from them without m
 """
 import argparse
 import datetime
+import glob
 import json
 import os
 import re
@@ -192,9 +193,18 @@ def machine():
     except OSError:
         lists = []
     project_opts = " ".join(l[len("add_compile_options("):l.rindex(")")] for l in lists if l.startswith("add_compile_options(") and ")" in l)
+    # Options of single files (set_source_files_properties), as the build used them: the Makefiles
+    # list them in each target's flags.make ("# Custom options: <object>_OPTIONS = ...").
+    per_file = {}
+    for fm in sorted(glob.glob(os.path.join(ROOT, "build", "CMakeFiles", "*.dir", "flags.make"))):
+        for l in open(fm).read().splitlines():
+            mo = re.match(r"# Custom options: CMakeFiles/[^/]+\.dir/(.+)\.o_OPTIONS = (.+)$", l)
+            if mo:
+                per_file.setdefault(mo.group(2).strip(), []).append(mo.group(1))
+    file_opts = "; ".join(f"`{o}` on {', '.join(files)}" for o, files in per_file.items())
     return dict(
         cpu=f"{field('Model name')} (family {field('CPU family')}, model {field('Model')}, {simd})", cpus=field("CPU(s)"),
-        threads_per_core=field("Thread(s) per core"), project_opts=project_opts or "none",
+        threads_per_core=field("Thread(s) per core"), project_opts=project_opts or "none", file_opts=file_opts,
         mem=sh("free -g | awk '/^Mem:/ {print $2}'").strip() + " GiB",
         os=sh("uname -srm").strip(),
         cxx=comp, cxx_version=cxx_version[0] if cxx_version else "unknown",
@@ -869,7 +879,7 @@ def main():
          f"- compiler: `{m['cxx']}` ({m['cxx_version']}); CMAKE_BUILD_TYPE={m['build_type']}, "
          f"CMAKE_CXX_FLAGS_RELEASE=`{m['flags_release']}`, CMAKE_CXX_FLAGS=`{m['flags'] or '(empty)'}`, "
          f"MENISCUS_NATIVE={m['native']}" + (" (-march=native)" if m["native"] == "ON" else "") +
-         f"; project options `{m['project_opts']}`",
+         f"; project options `{m['project_opts']}`" + (f"; per file: {m['file_opts']}" if m.get("file_opts") else ""),
          f"- git revision of the source tree (HEAD; summary.json's `git_revision` reads the same file at run time): {m['rev']}",
          "- binaries measured, by build time: " + (", ".join(f"{k} {v}" for k, v in m.get("binaries", {}).items()) or "unknown"),
          f"- load average (1 / 5 / 15 min) at start: {load_str(la_start)}; at end: {load_str(la_end)}",
