@@ -69,7 +69,8 @@ add_library(meniscus_plugins OBJECT ${MENISCUS_PLUGIN_SOURCES})
 # vectors (on that Xeon and on CPUs it does not know) even where -march=native enables AVX-512.
 # Each lane computes what a scalar would, so W and f are unchanged, bit for bit.
 if(MENISCUS_NATIVE AND NOT MENISCUS_SANITIZE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
-  file(GLOB MENISCUS_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/kernels/*.cpp)
+  set(MENISCUS_KERNEL_SOURCES ${MENISCUS_PLUGIN_SOURCES})
+  list(FILTER MENISCUS_KERNEL_SOURCES INCLUDE REGEX "/plugins/kernels/")
   set_source_files_properties(${MENISCUS_KERNEL_SOURCES} PROPERTIES COMPILE_OPTIONS -mprefer-vector-width=512)
 endif()
 target_link_libraries(meniscus_plugins PUBLIC meniscus_core)
