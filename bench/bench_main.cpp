@@ -167,7 +167,7 @@ double warm_up(Simulation<D>& sim) {
   sim.evaluate();
   sim.integrator->init(sim);
   const double dt = 0.5 * sim.stable_dt();
-  if (sim.reorder_every > 0) sim.reorder();
+  if (sim.reorder_every > 0) sim.reorder_if_disordered();
   for (int k = 0; k < 5; ++k) sim.integrator->step(sim, dt);
   return dt;
 }
@@ -181,9 +181,11 @@ void BM_Step(benchmark::State& st) {
   auto sim = bench_simulation<D>(scheme, n, st);
   if (!sim) return;
   const double dt = warm_up(*sim);
-  // The timed loop holds plain steps only; the extra cost of the reorder step (Morton sort, full
-  // neighbour build) is measured once after it and amortised over reorder_every steps, as in a
-  // run. (Reordering inside a loop of 3 iterations would count it once in 3 steps, not once in 50.)
+  // The timed loop holds plain steps only; the extra cost of the reorder step (the runner's
+  // reorder_if_disordered: the order check, and the Morton sort and full neighbour build if the
+  // particles have left their cells) is measured once after it and amortised over reorder_every
+  // steps, as in a run. (Reordering inside a loop of 3 iterations would count it once in 3 steps,
+  // not once in 50.)
   using clock = std::chrono::steady_clock;
   sim->timers.clear();
   const long rebuilds0 = sim->rebuilds;
@@ -199,9 +201,10 @@ void BM_Step(benchmark::State& st) {
   sim->timers.clear();
   double reorder_s = plain_s;
   std::map<std::string, double> reo;
+  bool reordered = false;
   if (sim->reorder_every > 0) {
     const auto t1 = clock::now();
-    sim->reorder();
+    reordered = sim->reorder_if_disordered();
     sim->integrator->step(*sim, dt);
     reorder_s = std::chrono::duration<double>(clock::now() - t1).count();
     reo = sim->timers;
@@ -218,6 +221,7 @@ void BM_Step(benchmark::State& st) {
   st.counters["us_per_particle_step_plain"] = 1e6 * plain_s / np;   // steps without a reorder
   st.counters["us_per_particle_reorder_step"] = 1e6 * reorder_s / np;
   st.counters["reorder_every"] = sim->reorder_every;
+  st.counters["reordered"] = reordered;  // 0: the particles were still in order, the reorder step only checked
   st.counters["bytes_per_particle"] = static_cast<double>(sim->bytes()) / np;
   st.counters["pairs_per_particle"] = static_cast<double>(sim->nl.active_pairs()) / np;
   st.counters["verlet_pairs_per_particle"] = static_cast<double>(sim->verlet.pairs()) / np;
@@ -245,7 +249,7 @@ void BM_Step(benchmark::State& st) {
 
 // The two-thread speedup measured inside one process, on the same evolving state (a run's results
 // do not depend on the thread count, bit for bit): segments of reorder_every steps, each opening
-// with a reorder as in a run, alternately on one and on two threads (OMP_WAIT_POLICY as inherited).
+// with the runner's reorder_if_disordered as in a run, alternately on one and on two threads (OMP_WAIT_POLICY as inherited).
 // Separate runs on a shared machine differ by more than the speedup is judged to (its memory
 // bandwidth drifts over seconds to minutes); neighbouring segments see the same machine, so each
 // round (a segment on each thread count, their order swapped every round) gives one ratio, and the
@@ -271,7 +275,7 @@ void BM_ThreadAlternation(benchmark::State& st) {
       omp_set_num_threads(threads);
       sim->timers.clear();
       const auto t0 = clock::now();
-      if (sim->reorder_every > 0) sim->reorder();
+      if (sim->reorder_every > 0) sim->reorder_if_disordered();
       for (long k = 0; k < seg; ++k) sim->integrator->step(*sim, dt);
       s[threads] = std::chrono::duration<double>(clock::now() - t0).count();
       parts[threads] = sim->timers;

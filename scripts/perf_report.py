@@ -257,7 +257,7 @@ def parse_step(b):
     parts = b["name"].split("/")  # BM_Step<D>/scheme/N/threads/...
     return dict(dim=int(parts[0][-2]), scheme=b.get("label", parts[1]), n_req=int(parts[2]), threads=int(parts[3]),
                 particles=int(b["particles"]), us=b["us_per_particle_step"], us_plain=b.get("us_per_particle_step_plain"),
-                us_reorder=b.get("us_per_particle_reorder_step"), bytes=b["bytes_per_particle"],
+                us_reorder=b.get("us_per_particle_reorder_step"), reordered=b.get("reordered", 1), bytes=b["bytes_per_particle"],
                 pairs=b.get("pairs_per_particle"), iterations=b["iterations"],
                 cpu_over_real=b["cpu_time"] / b["real_time"] if b["real_time"] else None,
                 shares={k[6:]: v for k, v in b.items() if k.startswith("share_")})
@@ -655,7 +655,7 @@ def main():
                         verdict(min(b["speedup"] for b in alt_big) >= T_SPEEDUP),
                         notes("median over rounds of the ratio of neighbouring segments (" +
                               "; ".join(f"N={b['particles']}: {b['rounds']} rounds, {b['lo']:.2f}x-{b['hi']:.2f}x" for b in alt_big) +
-                              f"), {alt_big[0]['steps']} steps per segment, each opening with a reorder as in a run; see "
+                              f"), {alt_big[0]['steps']} steps per segment, each opening with the runner's reorder (or its check) as in a run; see "
                               "'Two threads against one in one process'", bw_note)))
     for policy in (None, "passive"):
         bsp = {}
@@ -710,11 +710,13 @@ def main():
     # amortised over the run, unlike the benchmark's short timed loop).
     ins = [r["s"] for r in scal if r["threads"] == 1 and r["s"].get("timings_s") and r["s"].get("loop_s")]
     if ins:
-        shares = [(r["particles"], r["timings_s"].get("neighbours", 0) / r["loop_s"], r.get("neighbour_rebuilds", 0), r.get("steps", 0)) for r in ins]
+        shares = [(r["particles"], (r["timings_s"].get("neighbours", 0) + r["timings_s"].get("reorder", 0)) / r["loop_s"],
+                   r.get("neighbour_rebuilds", 0), r.get("steps", 0), r.get("reorders"), r.get("reorders_skipped")) for r in ins]
         targets.append((f"neighbour search + periodic handling <= {T_NEIGH:.0%} of a step (`meniscus run`, target case, one thread)",
-                        ", ".join(f"csf {v:.1%} (N={n})" for n, v, _, _ in shares), verdict(max(v for _, v, _, _ in shares) <= T_NEIGH),
-                        "summary.json timings_s.neighbours / loop_s of the scaling runs: Verlet builds (" +
-                        ", ".join(f"{nb} in {st} steps" for _, _, nb, st in shares) + ") + pair selection every step"))
+                        ", ".join(f"csf {v:.1%} (N={n})" for n, v, *_ in shares), verdict(max(v for _, v, *_ in shares) <= T_NEIGH),
+                        "summary.json (timings_s.neighbours + timings_s.reorder) / loop_s of the scaling runs: Verlet builds (" +
+                        ", ".join(f"{nb} in {st} steps" for _, _, nb, st, *_ in shares) + ") + pair selection every step + the reorders (" +
+                        ", ".join(f"{ro} done and {rs} skipped" if ro is not None else "not counted" for *_, ro, rs in shares) + ")"))
 
     # 5. output overhead.
     ov = []
@@ -958,7 +960,10 @@ def main():
         L += ["## Full step per scheme (Google Benchmark `BM_Step`)", "",
               "Static droplet R = 0.25 in a periodic unit box, quintic spline, h = 1.3 dx, fixed dt (half the stable one), no "
               "health checks or output. us/particle-step is amortised over the reorder cadence: the plain steps of the timed "
-              "loop plus one reorder step (Morton sort + full neighbour build) in every 50, measured separately. "
+              "loop plus one reorder step in every 50, measured separately. The reorder step is the runner's: the Morton sort "
+              "and a full neighbour build if the particles have left their cells' runs (more extra runs than "
+              "neighbours.reorder_tolerance = 1% of the particles), else only that check (marked *; the static droplet "
+              "12 steps after a reorder is still in order). "
               "cpu/real < 1 on one thread means the process waited for a core (load); *by CPU time* = us/particle-step x "
               "cpu/real (one thread only), roughly what an idle core would give. Shares are of the amortised step "
               "wall time. Two-thread cases ran twice, with OMP_WAIT_POLICY unset (libgomp's default, what a user gets) "
@@ -971,7 +976,7 @@ def main():
             sh_ = b["shares"]
             L.append(f"| {b['dim']} | {b['scheme']} | {b['particles']} | {b['threads']} | {b['policy'] or ('unset' if b['threads'] > 1 else '')} | "
                      f"{b['iterations']} | {b['us']:.3g} | "
-                     f"{fmt(b['us_plain'])} | {fmt(b['us_reorder'])} | "
+                     f"{fmt(b['us_plain'])} | {fmt(b['us_reorder'])}{'' if b.get('reordered', 1) else '*'} | "
                      f"{fmt(b['us'] * b['cpu_over_real']) if b['threads'] == 1 and b['cpu_over_real'] else ''} | {fmt(b['pairs'])} | {b['bytes']:.0f} | "
                      f"{sh_.get('neighbours', 0):.0%} | {sh_.get('kernel', 0):.0%} | {sh_.get('other', 0):.0%} | "
                      f"{fmt(b['cpu_over_real'], 2)} |")

@@ -63,7 +63,7 @@ std::string checkpoint_bytes(const Simulation<D>& sim) {
   if (have_built) put(blobs, sim.x_built.data()->data(), static_cast<std::size_t>(n) * D);
   json header = {{"scene", sim.resolved}, {"dim", D}, {"particles", n}, {"t", sim.t}, {"step", sim.step}, {"dt", sim.dt},
                  {"globals", sim.globals}, {"fields", fields}, {"x_built", have_built}, {"rebuilds", sim.rebuilds},
-                 {"skin", sim.skin}};
+                 {"reorders", sim.reorders}, {"reorders_skipped", sim.reorders_skipped}, {"skin", sim.skin}};
   const std::string h = header.dump();
   std::string out(kMagic);
   const std::uint64_t hl = h.size();
@@ -111,6 +111,8 @@ void read_checkpoint(const std::string& path, Simulation<D>& sim) {
   sim.dt = h.at("dt").get<double>();
   sim.globals = h.at("globals").get<std::map<std::string, double>>();
   sim.rebuilds = h.at("rebuilds").get<long>();
+  sim.reorders = h.value("reorders", 0L);  // absent from checkpoints written before they were counted
+  sim.reorders_skipped = h.value("reorders_skipped", 0L);
   sim.list_valid = false;
   // The skin the list was built with (adapt_skin may have changed it): x may have moved up to half
   // of it from x_built.

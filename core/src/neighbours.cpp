@@ -504,7 +504,10 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
   out.r.resize(room);
   out.spans.resize(nchunks);
   out.offsets[n] = static_cast<Index>(room);
-  set_geometry(x, n, out);
+  // set_geometry but for the wrap flags: each row sets its own below, where x_i is loaded anyway.
+  out.x = x;
+  out.domain = domain_;
+  out.wrap.resize(n);
   const double R2 = radius * radius;
   [[maybe_unused]] const double R2_in = inner_radius * inner_radius;
   const Domain<D> dom = domain_;
@@ -520,7 +523,7 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
     const Index* const vj = verlet.j.data();
     const Index* const voff = verlet.offsets.data();
     const Index* const vend = verlet.ends.data();
-    const unsigned char* const wrap = out.wrap.data();
+    unsigned char* const wrap = out.wrap.data();
     Index* const oj = out.j.data();
     double* const orr = out.r.data();
     Index* const ooff = out.offsets.data();
@@ -538,6 +541,7 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
 #endif
     for (Index i = ib; i < ie; ++i) {
       const Vec<D> xi = x[i];
+      wrap[i] = wrap_axes(xi);
       ooff[i] = w;
       oj[w] = i;
       orr[w] = 0.0;
@@ -719,19 +723,41 @@ static inline std::uint64_t spread_bits(std::uint64_t v, int dims) {
 }
 
 template <int D>
+std::uint64_t NeighbourSearch<D>::morton_key(const Vec<D>& x) const {
+  const auto c = cell_of(x);
+  std::uint64_t key = 0;
+  for (int k = 0; k < D; ++k) key |= spread_bits(static_cast<std::uint64_t>(c[k]), D) << k;
+  return key;
+}
+
+template <int D>
 std::vector<Index> NeighbourSearch<D>::morton_order(const Vec<D>* x, Index n) const {
   std::vector<std::pair<std::uint64_t, Index>> keys(n);
 #pragma omp parallel for schedule(static)
-  for (Index i = 0; i < n; ++i) {
-    const auto c = cell_of(x[i]);
-    std::uint64_t key = 0;
-    for (int k = 0; k < D; ++k) key |= spread_bits(static_cast<std::uint64_t>(c[k]), D) << k;
-    keys[i] = {key, i};
-  }
+  for (Index i = 0; i < n; ++i) keys[i] = {morton_key(x[i]), i};
   std::sort(keys.begin(), keys.end());
   std::vector<Index> perm(n);
   for (Index i = 0; i < n; ++i) perm[i] = keys[i].second;
   return perm;
+}
+
+template <int D>
+Index NeighbourSearch<D>::extra_cell_runs(const Vec<D>* x, Index n) const {
+  // The key of each run's first particle, per thread, then the distinct keys among them: a few per
+  // cell once the particles are in order, so the sort is short.
+  std::vector<std::vector<std::uint64_t>> heads(omp_get_max_threads());
+#pragma omp parallel
+  {
+    auto& mine = heads[omp_get_thread_num()];
+#pragma omp for schedule(static)
+    for (Index i = 0; i < n; ++i)
+      if (i == 0 || cell_of(x[i]) != cell_of(x[i - 1])) mine.push_back(morton_key(x[i]));
+  }
+  std::vector<std::uint64_t> keys;
+  for (auto& h : heads) keys.insert(keys.end(), h.begin(), h.end());
+  const auto runs = static_cast<Index>(keys.size());
+  std::sort(keys.begin(), keys.end());
+  return runs - static_cast<Index>(std::unique(keys.begin(), keys.end()) - keys.begin());
 }
 
 template <int D>

@@ -427,7 +427,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
   constexpr long kOutputTail = 2;  // steps after an output counted as overlapped (its caches' wake)
   long since_output = 0;
   while (status == "completed" && sim.t < sim.tf - eps_t && (sim.max_steps == 0 || sim.step < sim.max_steps)) {
-    if (sim.reorder_every > 0 && sim.step % sim.reorder_every == 0) sim.reorder();
+    if (sim.reorder_every > 0 && sim.step % sim.reorder_every == 0) sim.reorder_if_disordered();
     const auto step_start = std::chrono::steady_clock::now();
     const bool writing = vtks.busy();
     sim.dt = sim.next_dt();
@@ -541,6 +541,8 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       {"wall_s", wall},
       {"loop_s", loop_s},
       {"neighbour_rebuilds", sim.rebuilds},
+      {"reorders", sim.reorders},
+      {"reorders_skipped", sim.reorders_skipped},
       {"momentum_drift_rel", p_scale > 0 ? json(p_drift / p_scale) : json(nullptr)},
       {"restarted_from", opt.restart.empty() ? json(nullptr) : json(opt.restart)},
       {"checkpoint", fs::exists(ckpt) ? json(fs::absolute(ckpt).string()) : json(nullptr)},

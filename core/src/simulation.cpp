@@ -536,6 +536,12 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
     resolved["time"] = tp.values();
     static const std::vector<ParamSpec> nkeys = {
         P("reorder_every", T::Integer, "steps between Morton reorderings of the particles (0: never); each forces a full neighbour build").min(0).def(50),
+        P("reorder_tolerance", T::Number, "a due reordering is skipped while the particles are still this close to Morton order: "
+                                          "fewer extra runs than this fraction of the particles, where a run is a stretch of consecutive "
+                                          "particles in one cell and each cell holds one run right after a reordering (a particle that "
+                                          "moved into a neighbouring cell adds about two); slow flows then keep their order and their "
+                                          "neighbour list, and the check depends on the particles only, so results do not depend on timing "
+                                          "or on a restart (0: reorder every reorder_every steps)").min(0).max(1).def(0.01),
         P("skin", T::Number, "Verlet skin as a fraction of the support radius: the list holds pairs within (1 + skin) "
                              "times the support and is rebuilt only when a particle has moved skin/2 of it (0: rebuild every evaluation); "
                              "with adapt_skin, the starting value").min(0).max(1).def(0.15),
@@ -545,6 +551,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
     };
     Params np = validate_params(nkeys, top.raw("neighbours"), file, "/neighbours");
     S_.reorder_every = np.integer("reorder_every");
+    S_.reorder_tolerance = np.num("reorder_tolerance");
     S_.skin = np.num("skin");
     S_.adapt_skin = np.flag("adapt_skin") && S_.skin > 0;
     resolved["neighbours"] = np.values();
@@ -1049,6 +1056,24 @@ void Simulation<D>::reorder() {
   wrap_positions();
   store.permute(ordering->morton_order(store.vector("x"), store.size()));
   list_valid = false;
+  ++reorders;
+}
+
+template <int D>
+bool Simulation<D>::reorder_if_disordered() {
+  {
+    ScopedTimer tm(timers["reorder"]);
+    const Index n = store.size();
+    // Particles within a cell stay within a few cells' span of the indices: the passes' gathers
+    // keep their locality, and a reordering (a sort, every column moved, a full neighbour build)
+    // would buy nothing.
+    if (n > 0 && static_cast<double>(ordering->extra_cell_runs(store.vector("x"), n)) < reorder_tolerance * static_cast<double>(n)) {
+      ++reorders_skipped;
+      return false;
+    }
+  }
+  reorder();
+  return true;
 }
 
 template <int D>

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 #include <random>
 
 using namespace meniscus;
@@ -152,6 +153,33 @@ TEST(Core, ReorderKeepsParticlesTogetherWithTheirFields) {
     const int id = sim->store.integer("id")[i];
     EXPECT_EQ(sim->store.vector("x")[i][0], before[id].second);
   }
+}
+
+// The runner's reordering is skipped while the particles are still in Morton order, and then the
+// order (and the Verlet list) stay as they are; a shuffled order, or reorder_tolerance = 0, reorders.
+TEST(Core, ReorderIfDisorderedSkipsOnlyWhileTheParticlesAreInOrder) {
+  auto sim = build<2>(basic_scene());
+  const Index n = sim->store.size();
+  auto ids = [&]() { return std::vector<int>(sim->store.integer("id"), sim->store.integer("id") + n); };
+  std::vector<Index> shuffle(n);
+  std::iota(shuffle.begin(), shuffle.end(), 0);
+  std::shuffle(shuffle.begin(), shuffle.end(), std::mt19937(3));
+  sim->store.permute(shuffle);
+  EXPECT_GT(sim->ordering->extra_cell_runs(sim->store.vector("x"), n), n / 10);
+  EXPECT_TRUE(sim->reorder_if_disordered());
+  EXPECT_EQ(sim->ordering->extra_cell_runs(sim->store.vector("x"), n), 0);
+  sim->evaluate();
+  const auto order = ids();
+  const long rebuilds = sim->rebuilds;
+  EXPECT_FALSE(sim->reorder_if_disordered());
+  EXPECT_EQ(ids(), order);
+  sim->evaluate();
+  EXPECT_EQ(sim->rebuilds, rebuilds) << "a skipped reordering keeps the Verlet list";
+  EXPECT_EQ(sim->reorders, 1);
+  EXPECT_EQ(sim->reorders_skipped, 1);
+  sim->reorder_tolerance = 0;
+  EXPECT_TRUE(sim->reorder_if_disordered());
+  EXPECT_EQ(ids(), order) << "a reordering of particles already in order keeps it";
 }
 
 // The skin tune minimises (select + build / lifetime) but at most halves the skin per build: a flow

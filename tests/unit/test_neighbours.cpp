@@ -139,6 +139,43 @@ TEST(NeighbourSearch, MortonOrderIsAPermutationAndGroupsCells) {
   EXPECT_LT(gap_sorted, 0.25 * gap_random);
 }
 
+// extra_cell_runs against a count by brute force: the runs of consecutive particles in one cell
+// (cell_index by floor, as the search bins them) less the distinct cells; 0 in Morton order, about
+// n for a random order, and exactly 2 for one particle moved into another cell in mid-block.
+TEST(NeighbourSearch, ExtraCellRunsCountTheParticlesOutOfTheirCellsRun) {
+  Domain<2> dom;
+  dom.periodic = {true, true};
+  NeighbourSearch<2> ns(dom, 0.1);  // 10 x 10 cells of 0.1
+  auto x = random_points<2>(dom, 2000, 9);
+  const Index n = static_cast<Index>(x.size());
+  auto brute = [&](const std::vector<Vec<2>>& p) {
+    auto cell = [](const Vec<2>& q) { return std::make_pair(static_cast<int>(std::floor(q[0] / 0.1)), static_cast<int>(std::floor(q[1] / 0.1))); };
+    std::set<std::pair<int, int>> cells;
+    Index runs = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      cells.insert(cell(p[i]));
+      runs += i == 0 || cell(p[i]) != cell(p[i - 1]);
+    }
+    return runs - static_cast<Index>(cells.size());
+  };
+  const Index random_order = ns.extra_cell_runs(x.data(), n);
+  EXPECT_EQ(random_order, brute(x));
+  EXPECT_GT(random_order, n / 2);
+  const auto perm = ns.morton_order(x.data(), n);
+  std::vector<Vec<2>> xs(x.size());
+  for (Index i = 0; i < n; ++i) xs[i] = x[perm[i]];
+  EXPECT_EQ(ns.extra_cell_runs(xs.data(), n), 0);
+  // A particle in the middle of its cell's run, moved one cell over along x (it stays clear of the
+  // run's ends, so its old run splits in two and it makes a run of its own).
+  Index mid = -1;
+  for (Index i = 1; i + 1 < n && mid < 0; ++i)
+    if (ns.extra_cell_runs(&xs[i - 1], 3) == 0 && xs[i][0] < 0.85) mid = i;  // i - 1, i, i + 1 in one cell
+  ASSERT_GE(mid, 0);
+  xs[mid][0] += 0.1;
+  EXPECT_EQ(ns.extra_cell_runs(xs.data(), n), 2);
+  EXPECT_EQ(brute(xs), 2);
+}
+
 // A run builds its Verlet list on the Morton reordering's grid (cells wider than the list radius):
 // particles in that grid's order give rows sorted with no sort, and particles moved since (a few, or
 // all by more than a cell) must be sorted back. Each case against brute force.

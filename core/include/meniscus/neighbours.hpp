@@ -98,12 +98,17 @@ class NeighbourSearch {
 
   // A permutation that sorts particles along the Morton (Z-order) curve of their cells.
   std::vector<Index> morton_order(const Vec<D>* x, Index n) const;
+  // How far the particles are from that order, in runs: the maximal runs of consecutive particles
+  // in one cell, less the cells they occupy. 0 when every cell's particles are consecutive (right
+  // after morton_order), and a particle that has moved into a neighbouring cell adds about two.
+  Index extra_cell_runs(const Vec<D>* x, Index n) const;
 
   double radius() const { return radius_; }
   const std::array<int, D>& cells() const { return nc_; }
 
  private:
   std::array<int, D> cell_of(const Vec<D>& x) const;
+  std::uint64_t morton_key(const Vec<D>& x) const;
   // The periodic axes (bit k: axis k) across whose faces a particle at x may have a neighbour
   // (within the list radius). A closed axis is never set, not even for a NaN position.
   unsigned char wrap_axes(const Vec<D>& x) const {

@@ -60,6 +60,8 @@ class Simulation {
   NeighbourList<D> verlet;  // the Verlet list (support radius plus skin; j only) nl is selected from
   std::vector<bool> class_used;
   int reorder_every = 50;
+  double reorder_tolerance = 0.01;    // see reorder_if_disordered
+  long reorders = 0, reorders_skipped = 0;
   double skin = 0.15, support_radius = 0;  // Verlet skin (fraction of the largest support radius)
   std::vector<Vec<D>> x_built;             // positions at the last full build
   bool list_valid = false;
@@ -94,8 +96,12 @@ class Simulation {
   // some particle moved half the skin since the last one (or after a reorder), then the pairs
   // inside the support are selected from it (rij is recomputed from x by the passes).
   void refresh_neighbours();
-  // Sorts particles along a Morton curve (every `reorder_every` steps, called by the runner).
+  // Sorts particles along a Morton curve.
   void reorder();
+  // What the runner does every `reorder_every` steps: reorder() unless the particles are still
+  // nearly in Morton order (fewer extra cell runs than reorder_tolerance per particle, see
+  // NeighbourSearch::extra_cell_runs). Says whether it reordered.
+  bool reorder_if_disordered();
   void wrap_positions();
   // min over equations' dt_limit (times cfl); kInf when no equation limits it.
   double stable_dt();
