@@ -249,7 +249,8 @@ void BM_Step(benchmark::State& st) {
 
 // The two-thread speedup measured inside one process, on the same evolving state (a run's results
 // do not depend on the thread count, bit for bit): segments of reorder_every steps, each opening
-// with the runner's reorder_if_disordered as in a run, alternately on one and on two threads (OMP_WAIT_POLICY as inherited).
+// with the runner's reorder_if_disordered as in a run, alternately on one and on two threads
+// (OMP_WAIT_POLICY as inherited).
 // Separate runs on a shared machine differ by more than the speedup is judged to (its memory
 // bandwidth drifts over seconds to minutes); neighbouring segments see the same machine, so each
 // round (a segment on each thread count, their order swapped every round) gives one ratio, and the

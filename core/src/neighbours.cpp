@@ -64,10 +64,11 @@ void NeighbourSearch<D>::set_radius(double radius, double min_cell) {
 }
 
 template <int D>
-void NeighbourSearch<D>::set_geometry(const Vec<D>* x, Index n, NeighbourList<D>& out) const {
+void NeighbourSearch<D>::set_geometry(const Vec<D>* x, Index n, NeighbourList<D>& out, bool wrap_flags) const {
   out.x = x;
   out.domain = domain_;
   out.wrap.resize(n);
+  if (!wrap_flags) return;
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) out.wrap[i] = wrap_axes(x[i]);
 }
@@ -504,10 +505,7 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
   out.r.resize(room);
   out.spans.resize(nchunks);
   out.offsets[n] = static_cast<Index>(room);
-  // set_geometry but for the wrap flags: each row sets its own below, where x_i is loaded anyway.
-  out.x = x;
-  out.domain = domain_;
-  out.wrap.resize(n);
+  set_geometry(x, n, out, false);  // each row's wrap flag is set below
   const double R2 = radius * radius;
   [[maybe_unused]] const double R2_in = inner_radius * inner_radius;
   const Domain<D> dom = domain_;

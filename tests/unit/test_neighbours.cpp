@@ -140,7 +140,7 @@ TEST(NeighbourSearch, MortonOrderIsAPermutationAndGroupsCells) {
 }
 
 // extra_cell_runs against a count by brute force: the runs of consecutive particles in one cell
-// (cell_index by floor, as the search bins them) less the distinct cells; 0 in Morton order, about
+// (cells of 0.1 by floor, as the search bins them) less the distinct cells; 0 in Morton order, about
 // n for a random order, and exactly 2 for one particle moved into another cell in mid-block.
 TEST(NeighbourSearch, ExtraCellRunsCountTheParticlesOutOfTheirCellsRun) {
   Domain<2> dom;

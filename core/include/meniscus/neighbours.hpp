@@ -118,7 +118,9 @@ class NeighbourSearch {
         m |= static_cast<unsigned>(domain_.periodic[k] && !(x[k] >= inner_lo_[k] && x[k] <= inner_hi_[k])) << k;
     return static_cast<unsigned char>(m);
   }
-  void set_geometry(const Vec<D>* x, Index n, NeighbourList<D>& out) const;
+  // out's x, domain and room for one wrap flag per row; the flags too with wrap_flags (select()
+  // sets them itself, row by row, where it loads x_i anyway).
+  void set_geometry(const Vec<D>* x, Index n, NeighbourList<D>& out, bool wrap_flags = true) const;
   Domain<D> domain_;
   double radius_;
   std::array<int, D> nc_{};
