@@ -973,8 +973,14 @@ void Simulation<D>::tune_skin() {
   // Only once a whole list lifetime has been measured (build time, select time, displacement).
   if (!(build_s > 0) || !(select_s > 0) || evals_since_build < 1) return;
   const double rate = moved_max / evals_since_build;  // the fastest particle, per evaluation
-  // A list lives at most until the next reorder forces a rebuild.
-  const double cap = reorder_every > 0 && evals_per_reorder > 0 ? static_cast<double>(evals_per_reorder) : 1e6;
+  // A list lives at most until the next reorder forces a rebuild: as long as the last interval
+  // between reorders, or as the one running now if that is longer. A due reorder that found the
+  // particles in order (reorder_if_disordered) forced nothing, so the running interval spans it; the
+  // last interval alone would stay at the run's opening one (the set-up's few evaluations) for as
+  // long as the reorders are skipped, and the tune would see every list die within it.
+  const double cap = reorder_every > 0 && evals_per_reorder > 0
+                         ? static_cast<double>(std::max(evals_per_reorder, evals_since_reorder))
+                         : 1e6;
   const double now = std::pow(1 + skin, D);
   auto cost_of = [&](double s) {
     const double life = rate > 0 ? std::clamp(0.5 * s * support_radius / rate, 1.0, cap) : cap;

@@ -209,6 +209,33 @@ TEST(Core, SkinTuneAtMostHalvesTheSkinPerBuild) {
   EXPECT_LE(sim->skin, 2 * sim->skin_min + 1e-12);
 }
 
+// The lifetime the tune allows a list is bounded by the reorders that force a rebuild, and a due
+// reorder skipped because the particles were still in order forces none: once the running interval
+// outlasts the last one (here the run's opening 3 evaluations), it is the bound.
+TEST(Core, SkinTuneCountsSkippedReordersInTheListLifetime) {
+  auto tuned = [](long since_reorder) {
+    auto sim = build<2>(basic_scene());
+    sim->evaluate();
+    sim->set_skin(sim->skin_min);
+    // A build costs 100 selects; at this speed a list of the thinnest skin lasts 10 evaluations.
+    sim->build_s = 1e-2;
+    sim->select_s = 1e-4;
+    sim->evals_since_build = 10;
+    sim->moved_max = 0.5 * sim->skin * sim->support_radius;
+    sim->evals_per_reorder = 3;
+    sim->evals_since_reorder = since_reorder;
+    sim->tune_skin();
+    return std::make_pair(sim->skin, sim->skin_min);
+  };
+  // Lists capped at 3 evaluations: a thicker skin cannot make a build last longer.
+  const auto [capped, lo] = tuned(3);
+  EXPECT_DOUBLE_EQ(capped, lo);
+  // 500 evaluations since the last reorder: the build is worth spreading over a longer life.
+  // cost(s) ~ (1 + s)^2 (1 + 100 / life(s)) with life(s) = 10 s / 0.02, least near s = 0.2.
+  const auto [uncapped, lo2] = tuned(500);
+  EXPECT_GT(uncapped, 5 * lo2);
+}
+
 TEST(Core, HFactorAddsAKernelClassServedByTheSameList) {
   json s = basic_scene();
   s["scheme"] = json::parse(R"({"stages": [
