@@ -535,7 +535,7 @@ std::unique_ptr<Simulation<D>> build_simulation(const SceneSource& src) {
     else throw InputError(file, "/time/dt", "a positive number or \"auto\"", dump_short(dt));
     resolved["time"] = tp.values();
     static const std::vector<ParamSpec> nkeys = {
-        P("reorder_every", T::Integer, "steps between Morton reorderings of the particles (0: never); each forces a full neighbour build").min(0).def(50),
+        P("reorder_every", T::Integer, "steps between Morton reorderings of the particles (0: never); each one carried out (see reorder_tolerance) forces a full neighbour build").min(0).def(50),
         P("reorder_tolerance", T::Number, "a due reordering is skipped while the particles are still this close to Morton order: "
                                           "fewer extra runs than this fraction of the particles, where a run is a stretch of consecutive "
                                           "particles in one cell and each cell holds one run right after a reordering (a particle that "
