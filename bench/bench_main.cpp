@@ -316,6 +316,83 @@ void BM_ThreadAlternation(benchmark::State& st) {
   st.SetLabel(scheme);
 }
 
+// Cost per particle-step against N measured inside one process: the target case (csf on the static
+// droplet) at about 1e4, 1e5 and 1e6 particles, each its own evolving simulation, run in turn in
+// segments of about 1e7 particle-steps (1000, 100 and 10 steps), so that the three sizes see the
+// same machine within seconds of each other. Separate runs minutes apart differ by up to 2x on a
+// shared machine, more than the 30% flatness is judged to. Each simulation reorders (or checks its
+// order) every reorder_every of its own steps, as a run does, wherever that falls in its segments.
+// A round is one segment of each size, their order rotated every round; a round's spread is its
+// slowest size's cost over its fastest's, less 1, and the figure is the median of the rounds'
+// spreads. The iterations are the rounds; range 0 is the thread count, range 1 the largest size.
+template <int D>
+void BM_SizeAlternation(benchmark::State& st) {
+  const int threads = static_cast<int>(st.range(0));
+  omp_set_num_threads(threads);
+  std::vector<long> sizes;
+  for (long n = 10000; n <= st.range(1); n *= 10) sizes.push_back(n);
+  struct Case {
+    std::unique_ptr<Simulation<D>> sim;
+    double dt = 0;
+    long steps_per_segment = 0, steps = 0;
+    std::vector<double> us;  // per round
+  };
+  std::vector<Case> cases;
+  for (const long n : sizes) {
+    Case c;
+    c.sim = bench_simulation<D>("csf", n, st);
+    if (!c.sim) return;
+    c.dt = warm_up(*c.sim);
+    c.steps_per_segment = std::max(1L, std::lround(1e7 / static_cast<double>(c.sim->store.size())));
+    cases.push_back(std::move(c));
+  }
+  using clock = std::chrono::steady_clock;
+  std::vector<double> spread;
+  long round = 0;
+  for (auto _ : st) {
+    for (std::size_t q = 0; q < cases.size(); ++q) {
+      Case& c = cases[(q + static_cast<std::size_t>(round)) % cases.size()];
+      Simulation<D>& sim = *c.sim;
+      const auto t0 = clock::now();
+      for (long k = 0; k < c.steps_per_segment; ++k, ++c.steps) {
+        if (sim.reorder_every > 0 && c.steps % sim.reorder_every == 0) sim.reorder_if_disordered();
+        sim.integrator->step(sim, c.dt);
+      }
+      const double s = std::chrono::duration<double>(clock::now() - t0).count();
+      c.us.push_back(1e6 * s / (static_cast<double>(sim.store.size()) * c.steps_per_segment));
+    }
+    double lo = cases[0].us.back(), hi = lo;
+    for (const auto& c : cases) lo = std::min(lo, c.us.back()), hi = std::max(hi, c.us.back());
+    spread.push_back(hi / lo - 1);
+    ++round;
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const std::size_t m = v.size() / 2;
+    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+  };
+  // A state that blew up would time NaN arithmetic, not the method.
+  for (const auto& c : cases) {
+    const Vec<D>* v = c.sim->store.vector("v");
+    for (Index i = 0; i < c.sim->store.size(); ++i)
+      if (!v[i].allFinite()) {
+        st.SkipWithError("a simulation went unstable during the rounds");
+        return;
+      }
+  }
+  st.counters["spread"] = median(spread);
+  st.counters["spread_min"] = spread.empty() ? 0.0 : *std::min_element(spread.begin(), spread.end());
+  st.counters["spread_max"] = spread.empty() ? 0.0 : *std::max_element(spread.begin(), spread.end());
+  for (const auto& c : cases) {
+    const std::string n = std::to_string(c.sim->store.size());
+    st.counters["us_per_particle_step:" + n] = median(c.us);
+    st.counters["steps_per_segment:" + n] = static_cast<double>(c.steps_per_segment);
+  }
+  st.SetLabel("csf");
+}
+
 // The machine's memory bandwidth, the ceiling of every pass that streams pair arrays far larger than
 // the caches (j, r, w, f: tens of MB at 1e5 particles). kind 0 reads two arrays (a dot product),
 // kind 1 is STREAM's triad c = a + s b (bytes counted as STREAM does: two reads and a write, not the
@@ -371,6 +448,9 @@ BENCHMARK(BM_Step<3>)->ArgsProduct({{0, 1}, {100000}, {1, 2}})->Unit(benchmark::
 BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 10000})->Iterations(20)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 100000})->Iterations(8)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 1000000})->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Flatness against N: rounds of the three sizes, on one and on two threads.
+BENCHMARK(BM_SizeAlternation<2>)->Args({1, 1000000})->Iterations(5)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SizeAlternation<2>)->Args({2, 1000000})->Iterations(5)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourSelect<2>)->ArgsProduct({{10000, 100000}, {5, 15}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourSelect<3>)->ArgsProduct({{100000}, {5, 15}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_NeighbourBuild<2>)->ArgsProduct({{10000, 100000, 1000000}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -11,7 +11,8 @@ the charts (apt-get install -y python3-matplotlib; without it the tables are sti
 The PySPH comparison is the JSON written by `bash bench/compare_pysph.sh` (build/compare_pysph.json);
 run that first to include it. The default report takes about 10-15 minutes on 2 cores; --quick
 is a smoke test of the script (small sizes, minutes, figures not meaningful); --full adds the
-Google Benchmark cases at 1e6 particles, in 3D, and the droplet-shaped neighbour builds; --repeat N
+Google Benchmark cases at 1e6 particles, in 3D, the droplet-shaped neighbour builds and the cost
+against N with the three sizes in turn in one process (BM_SizeAlternation, about 3 minutes); --repeat N
 runs each `meniscus run` scaling configuration N times, interleaved, and keeps the fastest (a shared
 machine's speed wanders by 10-20% over minutes; every run is listed). The raw figures go to
 build/perf_report.json; --from-json FILE rewrites the report from them without measuring.
@@ -348,7 +349,7 @@ def measure(a):
     loads = []  # (what, load before, load after)
 
     # ---- Google Benchmark: full step per scheme at 1e4 / 1e5 (1 and 2 threads), neighbour build.
-    steps_b, nb_b, sel_b, reb_b, bw_b, alt_b, bench_cmds, bench_ctx = [], [], [], [], [], [], [], {}
+    steps_b, nb_b, sel_b, reb_b, bw_b, alt_b, size_b, bench_cmds, bench_ctx = [], [], [], [], [], [], [], [], {}
     if not a.no_bench:
         # The machine's memory bandwidth with one and two threads (the ceiling of the passes that
         # stream pair arrays), three repetitions each, every one kept.
@@ -383,6 +384,9 @@ def measure(a):
         alt_sizes = "10000" if a.quick else "10000|100000|1000000" if a.full else "10000|100000"
         groups.append(("two-thread speedup, one and two threads alternating in one process",
                        rf"^BM_ThreadAlternation<2>/1/({alt_sizes})/", False, None))
+        if a.full:  # the cost against N inside one process: 1e4, 1e5 and 1e6 in turn
+            groups.append(("flat cost, the three sizes alternating in one process, one and two threads",
+                           r"^BM_SizeAlternation<2>/", False, None))
         groups.append(("pair selection from a Verlet list, one thread", r"^BM_NeighbourSelect<2>/" if a.quick else r"^BM_NeighbourSelect<", True, None))
         groups.append(("Verlet rebuild between reorders, one thread", r"^BM_VerletRebuild<2>/10000/" if a.quick else r"^BM_VerletRebuild<", True, None))
         for what, filt, one, policy in groups:
@@ -400,6 +404,12 @@ def measure(a):
                                       wall_s=b["real_time"] * b["iterations"] / 1000,
                                       parts={k[len("speedup:"):]: (b.get("share_1:" + k[len("speedup:"):]), v)
                                              for k, v in b.items() if k.startswith("speedup:")}))
+                elif b["name"].startswith("BM_SizeAlternation"):
+                    us = {int(k.split(":")[1]): v for k, v in b.items() if k.startswith("us_per_particle_step:")}
+                    seg = {int(k.split(":")[1]): int(v) for k, v in b.items() if k.startswith("steps_per_segment:")}
+                    size_b.append(dict(threads=int(b["name"].split("/")[1]), rounds=b["iterations"], spread=b["spread"],
+                                       lo=b["spread_min"], hi=b["spread_max"], us=us, steps=seg,
+                                       wall_s=b["real_time"] * b["iterations"] / 1000))
                 elif b["name"].startswith("BM_VerletRebuild"):
                     parts = b["name"].split("/")
                     reb_b.append(dict(dim=int(parts[0][-2]), particles=int(b["particles"]), moved=int(parts[2]) / 100,
@@ -544,7 +554,7 @@ def measure(a):
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, reb_b=reb_b, bw_b=bw_b, alt_b=alt_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, outp_big=outp_big, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
+    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, reb_b=reb_b, bw_b=bw_b, alt_b=alt_b, size_b=size_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, outp_big=outp_big, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
 
 
 def main():
@@ -598,6 +608,10 @@ def main():
     reb_b = raw.get("reb_b", [])
     bw_b = raw.get("bw_b", [])  # raw figures older than BM_MemoryBandwidth: none
     alt_b = raw.get("alt_b", [])  # raw figures older than BM_ThreadAlternation: none
+    size_b = raw.get("size_b", [])  # raw figures older than BM_SizeAlternation: none
+    for b in size_b:  # JSON keys are strings: back to particle counts, for their order
+        b["us"] = {int(k): v for k, v in b["us"].items()}
+        b["steps"] = {int(k): v for k, v in b["steps"].items()}
     # Two threads over one for each memory-bandwidth kernel, from the fastest repetition of each.
     bw_best = {}
     for b in bw_b:
@@ -685,6 +699,16 @@ def main():
             targets.append((f"cost flat within {T_FLAT:.0%} from N = 1e4 to 1e6 ({cfg_label(threads, policy)}, `meniscus run`)",
                             " -> ".join(f"{u:.3g}" for u in us) + f" us (max/min - 1 = {spread:.0%})",
                             verdict(spread <= T_FLAT), f"N = {rs[0]['particles']} .. {rs[-1]['particles']}"))
+
+    # The same inside one process, the sizes in turn within seconds of each other (BM_SizeAlternation).
+    for b in size_b:
+        us = sorted(b["us"].items())
+        targets.append((f"cost flat within {T_FLAT:.0%} from N = 1e4 to 1e6 (Google Benchmark, target case, the three sizes "
+                        f"alternating in one process, {cfg_label(b['threads'], None)})",
+                        " -> ".join(f"{u:.3g}" for _, u in us) + f" us (median spread of the rounds {b['spread']:.0%})",
+                        verdict(b["spread"] <= T_FLAT),
+                        f"N = {us[0][0]} .. {us[-1][0]}; {b['rounds']} rounds, spreads {b['lo']:.0%}-{b['hi']:.0%}; a round's "
+                        "spread is its slowest size's cost over its fastest's, less 1; see 'The cost against N in one process'"))
 
     # 4. neighbour share.
     nsh = [b for b in steps_b if b["dim"] == 2 and b["threads"] == 1]
@@ -953,6 +977,25 @@ def main():
                 L.append(f"| {k} | " + " | ".join(cells) + " |")
             L.append("| whole segment | " + " | ".join(f"100% | {b['speedup']:.2f}x" for b in with_parts) + " |")
             L += [""]
+    if size_b:
+        cmd = next((c for w, c, _, _ in bench_cmds if w.startswith("flat cost")), "")
+        ns = sorted({n for b in size_b for n in b["us"]})
+        L += ["### The cost against N in one process (Google Benchmark `BM_SizeAlternation`)", "",
+              "The target case as in `BM_Step` (csf, static droplet, quintic, h = 1.3 dx, fixed dt) at the three sizes, each "
+              "its own evolving simulation, run in turn in segments of about 1e7 particle-steps, so that the sizes see the same "
+              "machine within seconds of each other (separate runs minutes apart, as in the table above, differ by up to 2x on "
+              "this shared machine). Each simulation reorders (or checks its order) every reorder_every of its own steps, as a "
+              "run does. A round is one segment of each size (their order rotated every round); its spread is its slowest "
+              "size's cost over its fastest's, less 1; the figure is the median of the rounds' spreads. "
+              f"Command: `{cmd}`.", "",
+              "| threads | rounds | " + " | ".join(f"N={n}: steps per segment | us/particle-step (median)" for n in ns) +
+              " | spread (median of rounds) | rounds' range | wall s |",
+              "|---" * (5 + 2 * len(ns)) + "|"]
+        for b in size_b:
+            L.append(f"| {b['threads']} | {b['rounds']} | " +
+                     " | ".join(f"{b['steps'].get(n, '')} | {fmt(b['us'].get(n))}" for n in ns) +
+                     f" | {b['spread']:.0%} | {b['lo']:.0%}-{b['hi']:.0%} | {b['wall_s']:.3g} |")
+        L += [""]
     if charts:
         L += ["![us per particle-step against N](img/perf_scaling.png)", ""]
 
