@@ -247,6 +247,14 @@ void BM_Step(benchmark::State& st) {
   st.SetLabel(scheme);
 }
 
+// The median of a benchmark's per-round figures (0 for none).
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
 // The two-thread speedup measured inside one process, on the same evolving state (a run's results
 // do not depend on the thread count, bit for bit): segments of reorder_every steps, each opening
 // with the runner's reorder_if_disordered as in a run, alternately on one and on two threads
@@ -293,12 +301,6 @@ void BM_ThreadAlternation(benchmark::State& st) {
     ++round;
   }
   omp_set_num_threads(omp_get_num_procs());
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    const std::size_t m = v.size() / 2;
-    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-  };
   const double np = sim->store.size(), per = 1e6 / (np * seg);
   st.counters["particles"] = np;
   st.counters["steps_per_segment"] = static_cast<double>(seg);
@@ -367,12 +369,6 @@ void BM_SizeAlternation(benchmark::State& st) {
     ++round;
   }
   omp_set_num_threads(omp_get_num_procs());
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    const std::size_t m = v.size() / 2;
-    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-  };
   // A state that blew up would time NaN arithmetic, not the method.
   for (const auto& c : cases) {
     const Vec<D>* v = c.sim->store.vector("v");
