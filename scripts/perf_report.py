@@ -306,6 +306,8 @@ def run(scene, sets, threads, tmp, tag, policy=None):
 
 
 NO_OUTPUT = ["output.vtk=false", "output.every=1e9"]
+# The schemes of bench/bench_main.cpp's BM_Step (kSchemes), in its order.
+STEP_SCHEMES = ["wcsph", "csf", "momentum_conserving", "singularity_removal", "adami_2010", "shadloo_yildiz_2011"]
 CONFIGS = [(1, None), (2, None), (2, "passive")]  # threads, OMP_WAIT_POLICY
 
 
@@ -424,7 +426,7 @@ def measure(a):
                                      neighbours=b["neighbours"], ns=b["ns_per_particle"]))
 
     # ---- meniscus run measurements.
-    mem, outp, outp_big, scal, skipped = [], [], [], [], []
+    mem, outp, outp_big, scal, skipped, nshare = [], [], [], [], [], []
     out_every = None
     prof = None
     if not a.no_runs:
@@ -526,6 +528,30 @@ def measure(a):
                 for q in got:
                     loads.append((f"scaling run N={q.get('particles')} {cfg_label(threads, policy)}", *q["_load"]))
 
+        # (d) the neighbour share of every scheme of BM_Step over whole runs (every Verlet build the
+        # flow needed, the tuned skin, the reorders), one thread: the lightest scheme has the largest
+        # share, and the scaling runs above are csf only.
+        ns_dx, ns_steps = (0.01, 100) if a.quick else (0.00316, 200)
+        log(f"neighbour share: every scheme, static droplet, dx={ns_dx}, {ns_steps} steps, one thread")
+        la0 = loadavg()
+        got = {sch: [] for sch in STEP_SCHEMES}
+        for k in range(repeat):
+            for sch in STEP_SCHEMES:
+                got[sch].append(run("scenes/static_droplet.json", [f"scheme={sch}", "kernel=quintic_spline", "h_over_dx=1.3",
+                                                                   "constants.p_b=0", f"dx={ns_dx}", f"time.max_steps={ns_steps}"] + NO_OUTPUT,
+                                    1, tmp, f"nshare_{sch}_{k}"))
+        for sch, rs in got.items():
+            ok = [q for q in rs if q.get("loop_s") and q.get("timings_s")]
+            if not ok:
+                continue
+            def share(q):
+                return (q["timings_s"].get("neighbours", 0) + q["timings_s"].get("reorder", 0)) / q["loop_s"]
+            best = min(ok, key=lambda q: q["us_per_particle_step"])
+            nshare.append(dict(scheme=sch, particles=best["particles"], steps=best["steps"], share=share(best),
+                               all=[share(q) for q in ok], rebuilds=best.get("neighbour_rebuilds", 0),
+                               us=best["us_per_particle_step"], cmd=best["_cmd"]))
+        loads.append((f"neighbour share runs (every scheme, {ns_steps} steps, one thread)", la0, loadavg()))
+
         # Profile of the target case (perf, if installed): where a step goes, by function.
         if shutil.which("perf"):
             log("perf profile: target case, 1e4 particles, one thread")
@@ -554,7 +580,7 @@ def measure(a):
         shutil.rmtree(tmp, ignore_errors=True)
     else:
         print("run folders kept in", tmp)
-    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, reb_b=reb_b, bw_b=bw_b, alt_b=alt_b, size_b=size_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, outp_big=outp_big, scal=scal, skipped=skipped, prof=prof, out_every=out_every, others=others)
+    return dict(quick=a.quick, full=a.full, repeat=repeat, m=m, la_start=la_start, la_end=la_end, minutes=minutes, loads=loads, steps_b=steps_b, nb_b=nb_b, sel_b=sel_b, reb_b=reb_b, bw_b=bw_b, alt_b=alt_b, size_b=size_b, bench_cmds=bench_cmds, bench_ctx=bench_ctx, mem=mem, outp=outp, outp_big=outp_big, scal=scal, nshare=nshare, skipped=skipped, prof=prof, out_every=out_every, others=others)
 
 
 def main():
@@ -623,6 +649,7 @@ def main():
                "mostly read; the pair selection and the kernel fill write a stream, like the triad)") if bw_ratio else ""
     mem, outp, scal, skipped, prof, out_every = raw["mem"], raw["outp"], raw["scal"], raw["skipped"], raw["prof"], raw["out_every"]
     outp_big = raw.get("outp_big", [])  # --full, and raw figures newer than summary.json's output_cost
+    nshare = raw.get("nshare", [])  # raw figures older than the every-scheme share runs: none
 
     # ================================================================ figures
     targets = []  # (target, figure, verdict, note)
@@ -741,6 +768,20 @@ def main():
                         "summary.json (timings_s.neighbours + timings_s.reorder) / loop_s of the scaling runs: Verlet builds (" +
                         ", ".join(f"{nb} in {st} steps" for _, _, nb, st, *_ in shares) + ") + pair selection every step + the reorders (" +
                         ", ".join(f"{ro} done and {rs} skipped" if ro is not None else "not counted" for *_, ro, rs in shares) + ")"))
+    # 4c. every scheme of BM_Step over whole runs (the lightest scheme has the largest share).
+    if nshare:
+        worst = max(nshare, key=lambda b: b["share"])
+        several = max(len(b["all"]) for b in nshare) > 1
+        targets.append((f"neighbour search + periodic handling <= {T_NEIGH:.0%} of a step (`meniscus run`, every scheme, "
+                        f"static droplet, N={worst['particles']}, one thread)",
+                        ", ".join(f"{b['scheme']} {b['share']:.1%}" for b in sorted(nshare, key=lambda b: -b["share"])),
+                        verdict(worst["share"] <= T_NEIGH),
+                        f"as the row above, over runs of {worst['steps']} steps with the tuned skin (Verlet builds: " +
+                        ", ".join(f"{b['scheme']} {b['rebuilds']}" for b in nshare) + ")" +
+                        (f"; the fastest of {max(len(b['all']) for b in nshare)} interleaved runs of each scheme, every run's "
+                         "share: " + "; ".join(f"{b['scheme']} " + " / ".join(f"{v:.1%}" for v in b["all"]) for b in nshare)
+                         if several else "") +
+                        f"; command: `{worst['cmd']}` with each scheme"))
 
     # 5. output overhead.
     ov = []
