@@ -311,6 +311,12 @@ STEP_SCHEMES = ["wcsph", "csf", "momentum_conserving", "singularity_removal", "a
 CONFIGS = [(1, None), (2, None), (2, "passive")]  # threads, OMP_WAIT_POLICY
 
 
+def neighbour_share(summary):
+    """A run's share of the loop in neighbour search (list builds, pair selection) and reordering."""
+    t = summary["timings_s"]
+    return (t.get("neighbours", 0) + t.get("reorder", 0)) / summary["loop_s"]
+
+
 def cfg_label(threads, policy):
     return f"{threads} thread{'s' if threads > 1 else ''}" + (f", OMP_WAIT_POLICY={policy}" if policy else "")
 TARGET = ["scheme=csf", "kernel=quintic_spline", "h_over_dx=1.3"]  # the issue's case on scenes/static_droplet.json
@@ -544,12 +550,10 @@ def measure(a):
             ok = [q for q in rs if q.get("loop_s") and q.get("timings_s")]
             if not ok:
                 continue
-            def share(q):
-                return (q["timings_s"].get("neighbours", 0) + q["timings_s"].get("reorder", 0)) / q["loop_s"]
             best = min(ok, key=lambda q: q["us_per_particle_step"])
-            nshare.append(dict(scheme=sch, particles=best["particles"], steps=best["steps"], share=share(best),
-                               all=[share(q) for q in ok], rebuilds=best.get("neighbour_rebuilds", 0),
-                               us=best["us_per_particle_step"], cmd=best["_cmd"]))
+            nshare.append(dict(scheme=sch, particles=best["particles"], steps=best["steps"], share=neighbour_share(best),
+                               all=[neighbour_share(q) for q in ok], rebuilds=best.get("neighbour_rebuilds", 0),
+                               cmd=best["_cmd"]))
         loads.append((f"neighbour share runs (every scheme, {ns_steps} steps, one thread)", la0, loadavg()))
 
         # Profile of the target case (perf, if installed): where a step goes, by function.
@@ -761,7 +765,7 @@ def main():
     # amortised over the run, unlike the benchmark's short timed loop).
     ins = [r["s"] for r in scal if r["threads"] == 1 and r["s"].get("timings_s") and r["s"].get("loop_s")]
     if ins:
-        shares = [(r["particles"], (r["timings_s"].get("neighbours", 0) + r["timings_s"].get("reorder", 0)) / r["loop_s"],
+        shares = [(r["particles"], neighbour_share(r),
                    r.get("neighbour_rebuilds", 0), r.get("steps", 0), r.get("reorders"), r.get("reorders_skipped")) for r in ins]
         targets.append((f"neighbour search + periodic handling <= {T_NEIGH:.0%} of a step (`meniscus run`, target case, one thread)",
                         ", ".join(f"csf {v:.1%} (N={n})" for n, v, *_ in shares), verdict(max(v for _, v, *_ in shares) <= T_NEIGH),
@@ -771,16 +775,16 @@ def main():
     # 4c. every scheme of BM_Step over whole runs (the lightest scheme has the largest share).
     if nshare:
         worst = max(nshare, key=lambda b: b["share"])
-        several = max(len(b["all"]) for b in nshare) > 1
+        runs_each = max(len(b["all"]) for b in nshare)
         targets.append((f"neighbour search + periodic handling <= {T_NEIGH:.0%} of a step (`meniscus run`, every scheme, "
                         f"static droplet, N={worst['particles']}, one thread)",
                         ", ".join(f"{b['scheme']} {b['share']:.1%}" for b in sorted(nshare, key=lambda b: -b["share"])),
                         verdict(worst["share"] <= T_NEIGH),
                         f"as the row above, over runs of {worst['steps']} steps with the tuned skin (Verlet builds: " +
                         ", ".join(f"{b['scheme']} {b['rebuilds']}" for b in nshare) + ")" +
-                        (f"; the fastest of {max(len(b['all']) for b in nshare)} interleaved runs of each scheme, every run's "
+                        (f"; the fastest of {runs_each} interleaved runs of each scheme, every run's "
                          "share: " + "; ".join(f"{b['scheme']} " + " / ".join(f"{v:.1%}" for v in b["all"]) for b in nshare)
-                         if several else "") +
+                         if runs_each > 1 else "") +
                         f"; command: `{worst['cmd']}` with each scheme"))
 
     # 5. output overhead.
