@@ -255,6 +255,13 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
+// A per-round figure as counters: its median as `name`, its range as name_min and name_max.
+void round_counters(benchmark::State& st, const std::string& name, const std::vector<double>& v) {
+  st.counters[name] = median(v);
+  st.counters[name + "_min"] = v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
+  st.counters[name + "_max"] = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
 // The two-thread speedup measured inside one process, on the same evolving state (a run's results
 // do not depend on the thread count, bit for bit): segments of reorder_every steps, each opening
 // with the runner's reorder_if_disordered as in a run, alternately on one and on two threads
@@ -304,9 +311,7 @@ void BM_ThreadAlternation(benchmark::State& st) {
   const double np = sim->store.size(), per = 1e6 / (np * seg);
   st.counters["particles"] = np;
   st.counters["steps_per_segment"] = static_cast<double>(seg);
-  st.counters["speedup"] = median(ratio);
-  st.counters["speedup_min"] = ratio.empty() ? 0.0 : *std::min_element(ratio.begin(), ratio.end());
-  st.counters["speedup_max"] = ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end());
+  round_counters(st, "speedup", ratio);
   st.counters["us_per_particle_step_1"] = per * median(one);
   st.counters["us_per_particle_step_2"] = per * median(two);
   // Per part of at least 1% of the one-thread segments: its share there and its own speedup.
@@ -378,9 +383,7 @@ void BM_SizeAlternation(benchmark::State& st) {
         return;
       }
   }
-  st.counters["spread"] = median(spread);
-  st.counters["spread_min"] = spread.empty() ? 0.0 : *std::min_element(spread.begin(), spread.end());
-  st.counters["spread_max"] = spread.empty() ? 0.0 : *std::max_element(spread.begin(), spread.end());
+  round_counters(st, "spread", spread);
   for (const auto& c : cases) {
     const std::string n = std::to_string(c.sim->store.size());
     st.counters["us_per_particle_step:" + n] = median(c.us);
