@@ -148,7 +148,10 @@ template <int D, bool Banded = false>
     // particles: 850 -> 440 ns per particle). The indices are read from the list itself (a copy
     // through the stack cost 10% of select): lanes past the row read the next row's particles,
     // masked off below; only the list's last eight entries go through the masked copy (its zero
-    // lanes read x[0]).
+    // lanes read x[0]). The positions, not the index stream, are what this loop waits on: with the
+    // position loads taken out (every candidate kept) select took about 40% less time, while j - i
+    // in 16 bits (half the Verlet bytes; a 32-bit fallback for the 2% of rows that need it) left it
+    // as fast as before (BM_NeighbourSelect, 1e5 particles, Xeon 2.6 GHz).
     alignas(32) Index jv[8];
     const Index* jp = vj + k;
     if (k + 8 > vtotal) {
@@ -212,6 +215,9 @@ template <int D, bool Banded = false>
     // to a dense sweep per row (slower; its loads straddle the compress stores, probably defeating
     // store forwarding), two 256-bit roots (no faster), and an exactly rounded root from vrsqrt14pd,
     // Newton steps and FMA residuals (identical to it on 3e9 test values, but the select 40% slower).
+    // Nor is the root cheaper in the fused kernel fill (r^2 stored here, the root taken per pair in
+    // the kernel's batch loop): that loop is bound by the divider already (the quintic's division
+    // by q), so neighbours + kernel did not fall; only the time moved from one timer to the other.
     const __m512d r2in = _mm512_sqrt_pd(_mm512_maskz_compress_pd(in, r2));
     if (w + 8 <= limit) {
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(oj + w), jin);
