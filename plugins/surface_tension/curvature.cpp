@@ -16,7 +16,8 @@ CurvatureForm curvature_form(const std::string& s) {
 template <int D>
 class InterfaceCurvature : public Equation<D> {
  public:
-  explicit InterfaceCurvature(const Params& p) : form_(curvature_form(p.str("form"))), number_(number_weights(p)) {}
+  explicit InterfaceCurvature(const Params& p)
+      : form_(curvature_form(p.str("form"))), number_(number_weights(p)), extend_(p.flag("extend")) {}
 
   static PluginInfo info() {
     PluginInfo i;
@@ -25,7 +26,9 @@ class InterfaceCurvature : public Equation<D> {
             "3D). form = sum: kappa_a = -sum_b w_b n_hat_b . grad_a W_ab; difference: kappa_a = -sum_b w_b (n_hat_b - "
             "n_hat_a) . grad_a W_ab; corrected: kappa_a = -sum_b min(N_a,N_b) w_b (n_hat_b - n_hat_a) . grad_a W_ab / f_a "
             "with f_a = sum_b min(N_a,N_b) w_b W_ab (only reliable normals; kappa_a = 0 where N_a = 0 or f_a = 0). "
-            "w_b = m_b/rho_b or V_b (volume_weights). A larger h_factor smooths the curvature.";
+            "w_b = m_b/rho_b or V_b (volume_weights). A larger h_factor smooths the curvature. extend (corrected form "
+            "only): the tails of the band (N_a = 0, delta_s_a > 0) take the Shepard mean of their reliable neighbours' "
+            "kappa, so the force sigma kappa n keeps the whole of grad c.";
     i.reference = "Reference doc (Kurapati 2017), 'Surface Tension: Calculating the Interfacial curvature' (its kappa = "
                   "div n_hat has the opposite sign; the force a = -(sigma/rho)(div n_hat) n is the same); J. P. Morris, "
                   "Int. J. Numer. Meth. Fluids 33 (2000) 333-353, eqs. 22-24 (corrected form, as cited by PySPH); "
@@ -35,6 +38,7 @@ class InterfaceCurvature : public Equation<D> {
             .def("corrected")
             .choices({"sum", "difference", "corrected"}),
         volume_weights_param(),
+        extend_curvature_param(),
     };
     return i;
   }
@@ -43,6 +47,7 @@ class InterfaceCurvature : public Equation<D> {
     FieldUse u;
     u.reads = {V("n_hat")};
     if (form_ == CurvatureForm::Corrected) u.reads.push_back(S("N"));
+    if (form_ == CurvatureForm::Corrected && extend_) u.reads.push_back(S("delta_s"));
     add_volume_reads(u, number_);
     u.writes = {S("kappa")};
     return u;
@@ -56,7 +61,10 @@ class InterfaceCurvature : public Equation<D> {
       switch (form_) {
         case CurvatureForm::Sum: simple<false>(ctx, vol, nh, kappa); break;
         case CurvatureForm::Difference: simple<true>(ctx, vol, nh, kappa); break;
-        case CurvatureForm::Corrected: corrected(ctx, vol, nh, N, kappa); break;
+        case CurvatureForm::Corrected:
+          corrected(ctx, vol, nh, N, kappa);
+          if (extend_) extend_curvature(ctx, vol, N, kappa);
+          break;
       }
     });
   }
@@ -96,6 +104,7 @@ class InterfaceCurvature : public Equation<D> {
 
   CurvatureForm form_;
   bool number_;
+  bool extend_;
 };
 
 }  // namespace

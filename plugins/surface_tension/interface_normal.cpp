@@ -83,7 +83,7 @@ class InterfaceNormal : public Equation<D> {
 template <int D>
 class UnitNormal : public Equation<D> {
  public:
-  explicit UnitNormal(const Params& p) : epsilon_h_(p.num("epsilon_h")) {}
+  explicit UnitNormal(const Params& p) : epsilon_h_(p.num("epsilon_h")), tails_(p.flag("tails")) {}
 
   static PluginInfo info() {
     PluginInfo i;
@@ -91,7 +91,9 @@ class UnitNormal : public Equation<D> {
     i.doc = "Reliability, unit normal and surface delta from the normal n: N_a = 1 if |n_a| > epsilon else 0 with "
             "epsilon = epsilon_h / h (h: this equation's smoothing length); n_hat_a = n_a/|n_a| where N_a = 1, else 0; "
             "delta_s_a = |n_a| (every particle). Far from the interface n is small and of random direction, so only "
-            "reliable normals (N = 1) enter the curvature.";
+            "reliable normals (N = 1) enter the curvature. tails: n_hat_a = n_a/|n_a| wherever |n_a| > 0 (N still "
+            "marks the reliable ones), for the forces that reach the band's tails (sy11_surface_force with an extended "
+            "curvature, tensor_surface_force with reliable_only false).";
     i.reference = "Reference doc (Kurapati 2017), 'Surface Tension' (reliable normals, epsilon = 0.01/h) and 'Continuum "
                   "Surface Force Method' (delta_s = |n|); J. P. Morris, Int. J. Numer. Meth. Fluids 33 (2000) 333-353 "
                   "(eqs. 19-20 as cited by PySPH)";
@@ -99,6 +101,8 @@ class UnitNormal : public Equation<D> {
         P("epsilon_h", ParamType::Number, "reliability threshold times h: a normal is reliable when |n| > epsilon_h / h")
             .def(0.01)
             .min(0),
+        P("tails", ParamType::Boolean, "a unit normal also where |n| <= epsilon (N = 0), for forces that use the whole band")
+            .def(false),
     };
     return i;
   }
@@ -119,18 +123,20 @@ class UnitNormal : public Equation<D> {
     double* N = ctx.scalar("N");
     Vec<D>* nh = ctx.vector("n_hat");
     double* delta = ctx.scalar("delta_s");
+    const bool tails = tails_;
     // N_a = [|n_a| > eps], n_hat_a = N_a n_a/|n_a|, delta_s = |n_a| (reference doc, "Surface Tension"; Morris 2000 eqs. 19-20)
     for_each_particle(ctx.n(), [&](Index i) {
       const double len = n[i].norm();
       const bool reliable = len > eps;
       N[i] = reliable ? 1.0 : 0.0;
-      nh[i] = reliable ? Vec<D>(n[i] / len) : Vec<D>::Zero();
+      nh[i] = reliable || (tails && len > 0) ? Vec<D>(n[i] / len) : Vec<D>::Zero();
       delta[i] = len;
     });
   }
 
  private:
   double epsilon_h_;
+  bool tails_;
   double h_ = 0;
 };
 

@@ -43,7 +43,8 @@ class MaxDeltaS : public Equation<D> {
 template <int D>
 class TensorSurfaceForce : public Equation<D> {
  public:
-  explicit TensorSurfaceForce(const Params& p) : shift_(p.flag("shift_by_max_delta")), number_(number_weights(p)) {}
+  explicit TensorSurfaceForce(const Params& p)
+      : shift_(p.flag("shift_by_max_delta")), number_(number_weights(p)), reliable_only_(p.flag("reliable_only")) {}
 
   static PluginInfo info() {
     PluginInfo i;
@@ -64,6 +65,10 @@ class TensorSurfaceForce : public Equation<D> {
         P("shift_by_max_delta", ParamType::Boolean,
           "use S* = S - I max(delta_s) (needs the global max_delta_s from an earlier stage)")
             .def(false),
+        P("reliable_only", ParamType::Boolean,
+          "true: S = N delta_s (I - n_hat n_hat), the reliable normals only; false: every particle with a unit normal "
+          "(unit_normal's tails), so that the band's tails, about 0.5% of the jump with epsilon_h = 0.01, carry stress too")
+            .def(true),
         volume_weights_param(),
     };
     return i;
@@ -89,10 +94,13 @@ class TensorSurfaceForce : public Equation<D> {
     const double* delta = ctx.scalar("delta_s");
     Vec<D>* acc = ctx.vector("acc");
     const double dmax = shift_ ? ctx.global("max_delta_s") : 0.0;
+    // The stress's weight: N_a (reliable normals only) or 1 wherever a unit normal exists (the tails too).
+    const bool reliable_only = reliable_only_;
+    const auto weight = [&](Index a) { return reliable_only ? N[a] : (nh[a].squaredNorm() > 0 ? 1.0 : 0.0); };
     with_volumes(ctx, number_, [&](const auto vol) {
       for_each_particle(ctx.n(), [&](Index i) {
         // sigma_a S*_a . g = sigma_a (N_a delta_a (g - n_a (n_a . g)) - dmax g), S*_a = N_a delta_a (I - n_a n_a) - dmax I
-        const double sa = sigma[i] * N[i] * delta[i], ta = sigma[i] * dmax;
+        const double sa = sigma[i] * weight(i) * delta[i], ta = sigma[i] * dmax;
         const Vec<D> na = nh[i];
         Vec<D> a = Vec<D>::Zero();
         // acc_a = (1/m_a) sum_b V_a V_b (sigma_a S_a + sigma_b S_b) . grad_a W_ab = sum_b m_b (S_a + S_b)/(rho_a rho_b) . grad_a W_ab
@@ -100,7 +108,7 @@ class TensorSurfaceForce : public Equation<D> {
         for (const auto q : ctx.neighbours(i)) {
           const Index j = q.j;
           const Vec<D> g = q.f * q.rij;
-          const double sb = sigma[j] * N[j] * delta[j], tb = sigma[j] * dmax;
+          const double sb = sigma[j] * weight(j) * delta[j], tb = sigma[j] * dmax;
           const Vec<D> sg = sa * (g - na * na.dot(g)) + sb * (g - nh[j] * nh[j].dot(g)) - (ta + tb) * g;
           a += vol[j] * sg;
         }
@@ -114,7 +122,7 @@ class TensorSurfaceForce : public Equation<D> {
   }
 
  private:
-  bool shift_, number_;
+  bool shift_, number_, reliable_only_;
   double h_ = 0;
   std::vector<double> sigma_;
 };

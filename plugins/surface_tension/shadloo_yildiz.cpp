@@ -100,21 +100,24 @@ class Sy11DiracDelta : public Equation<D> {
 template <int D>
 class Sy11Curvature : public Equation<D> {
  public:
-  explicit Sy11Curvature(const Params& p) : corrected_(p.flag("morris_correction")) {}
+  explicit Sy11Curvature(const Params& p) : corrected_(p.flag("morris_correction")), extend_(p.flag("extend")) {}
 
   static PluginInfo info() {
     PluginInfo i;
     i.id = "sy11_curvature";
     i.doc = "Number-density curvature kappa_a = sum_b 2/(psi_a + psi_b) (n_hat_a - n_hat_b) . grad_a W_ab (= -div n_hat, "
             "positive for a drop of colour 1). morris_correction: the sum runs over min(N_a,N_b) = 1 only and is divided "
-            "by f_a = sum_b min(N_a,N_b) 2/(psi_a + psi_b) W_ab (kappa = 0 where N_a = 0). V = 1/psi from "
-            "number_density_volume.";
+            "by f_a = sum_b min(N_a,N_b) 2/(psi_a + psi_b) W_ab (kappa = 0 where N_a = 0, unless extend). V = 1/psi "
+            "from number_density_volume. extend (with morris_correction): the band's tails (N_a = 0, delta_s_a > 0) "
+            "take the Shepard mean of their reliable neighbours' kappa; the force reaches them when unit_normal gives "
+            "them a normal (tails).";
     i.reference = "[SY11] M. S. Shadloo, M. Yildiz, Int. J. Numer. Meth. Engng 87 (2011) 988-1006, eq. 15; correction: "
                   "J. P. Morris, Int. J. Numer. Meth. Fluids 33 (2000) 333-353, eqs. 22-24 (both as cited by PySPH's "
                   "InterfaceCurvatureFromNumberDensity)";
     i.params = {
         P("morris_correction", ParamType::Boolean, "only reliable normals, normalised by their local number density f_a")
             .def(true),
+        extend_curvature_param(),
     };
     return i;
   }
@@ -122,6 +125,7 @@ class Sy11Curvature : public Equation<D> {
   FieldUse fields() const override {
     FieldUse u;
     u.reads = {V("n_hat"), S("N"), S("V")};
+    if (corrected_ && extend_) u.reads.push_back(S("delta_s"));
     u.writes = {S("kappa")};
     return u;
   }
@@ -151,10 +155,12 @@ class Sy11Curvature : public Equation<D> {
     // The corrected form works on the reliable normals only, a band around the interface.
     if (corrected) for_each_particle_sparse(ctx.n(), body);
     else for_each_particle(ctx.n(), body);
+    if (corrected && extend_) extend_curvature(ctx, NumberVolume{V}, N, kappa);
   }
 
  private:
   bool corrected_;
+  bool extend_;
 };
 
 template <int D>

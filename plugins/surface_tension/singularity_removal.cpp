@@ -5,10 +5,21 @@
 namespace meniscus::st {
 namespace {
 
+// Which colour the split uses: the identity sigma kappa grad c = grad(sigma kappa c) - sigma c grad kappa holds for
+// any colour field, and it reproduces the CSF force of the scheme's normals only with the colour they come from.
+inline ParamSpec colour_param() {
+  return P("colour", ParamType::String,
+           "c (the particle colour, as the reference writes it) or c_smooth (the smoothed colour of smoothed_colour, "
+           "whose gradient the csf normals are): with c, a particle of the other fluid in the band keeps its "
+           "unreduced pressure among reduced neighbours")
+      .def("c")
+      .choices({"c", "c_smooth"});
+}
+
 template <int D>
 class SingularityPressure : public Equation<D> {
  public:
-  explicit SingularityPressure(const Params&) {}
+  explicit SingularityPressure(const Params& p) : colour_(p.str("colour")) {}
 
   static PluginInfo info() {
     PluginInfo i;
@@ -18,12 +29,13 @@ class SingularityPressure : public Equation<D> {
             "later stage. Only reliable particles' curvature is used (N_a = 1). With singularity_force this replaces the CSF "
             "force: sigma kappa grad c = grad(sigma kappa c) - sigma c grad kappa.";
     i.reference = "Reference doc (Kurapati 2017), 'Removing the Singularity' (p* = p - sigma kappa c, [c] = 1)";
+    i.params = {colour_param()};
     return i;
   }
 
   FieldUse fields() const override {
     FieldUse u;
-    u.reads = {S("p"), S("kappa"), S("N"), S("c"), I("phase")};
+    u.reads = {S("p"), S("kappa"), S("N"), S(colour_), I("phase")};
     u.writes = {S("p_star")};
     return u;
   }
@@ -36,7 +48,7 @@ class SingularityPressure : public Equation<D> {
     const double* sigma = sigma_.data();
     const double* kappa = ctx.scalar("kappa");
     const double* N = ctx.scalar("N");
-    const double* c = ctx.scalar("c");
+    const double* c = ctx.scalar(colour_);
     const double* p = ctx.scalar("p");
     double* p_star = ctx.scalar("p_star");
     const double inv_jump = inv_jump_;
@@ -45,6 +57,7 @@ class SingularityPressure : public Equation<D> {
   }
 
  private:
+  std::string colour_;
   double inv_jump_ = 1.0;
   std::vector<double> sigma_;
 };
@@ -52,7 +65,7 @@ class SingularityPressure : public Equation<D> {
 template <int D>
 class SingularityForce : public Equation<D> {
  public:
-  explicit SingularityForce(const Params& p) : number_(number_weights(p)) {}
+  explicit SingularityForce(const Params& p) : number_(number_weights(p)), colour_(p.str("colour")) {}
 
   static PluginInfo info() {
     PluginInfo i;
@@ -62,13 +75,13 @@ class SingularityForce : public Equation<D> {
             "or V_b). Use with singularity_pressure, which moves grad(sigma kappa c) into the pressure. Time-step limit "
             "0.25 sqrt(rho_min h^3/(2 pi sigma_max)).";
     i.reference = "Reference doc (Kurapati 2017), 'Removing the Singularity' (F*_s = -sigma c grad kappa)";
-    i.params = {volume_weights_param()};
+    i.params = {volume_weights_param(), colour_param()};
     return i;
   }
 
   FieldUse fields() const override {
     FieldUse u;
-    u.reads = {S("rho"), S("kappa"), S("N"), S("c"), I("phase")};
+    u.reads = {S("rho"), S("kappa"), S("N"), S(colour_), I("phase")};
     add_volume_reads(u, number_);
     u.accumulates = {V("acc")};
     return u;
@@ -85,7 +98,7 @@ class SingularityForce : public Equation<D> {
     const double* rho = ctx.scalar("rho");
     const double* kappa = ctx.scalar("kappa");
     const double* N = ctx.scalar("N");
-    const double* c = ctx.scalar("c");
+    const double* c = ctx.scalar(colour_);
     Vec<D>* acc = ctx.vector("acc");
     const double inv_jump = inv_jump_;
     with_volumes(ctx, number_, [&](const auto vol) {
@@ -106,6 +119,7 @@ class SingularityForce : public Equation<D> {
 
  private:
   bool number_;
+  std::string colour_;
   double h_ = 0, inv_jump_ = 1.0;
   std::vector<double> sigma_;
 };

@@ -77,6 +77,37 @@ void with_volumes(const StageContext<D>& ctx, bool number, F&& body) {
   body(MassVolume{v});
 }
 
+// ---- curvature in the tails of the band ---------------------------------------------------------
+
+// The `extend` parameter of the corrected curvature forms.
+inline ParamSpec extend_curvature_param() {
+  return P("extend", ParamType::Boolean,
+           "also give a curvature to the particles of the band's tails (0 < |n| <= epsilon, N = 0): the Shepard mean "
+           "sum_b N_b V_b kappa_b W_ab / sum_b N_b V_b W_ab of their reliable neighbours. Without it the tails carry "
+           "no force, and the pressure jump of a drop converges to about 0.995 sigma kappa (smoothed colour, "
+           "epsilon_h = 0.01) instead of sigma kappa")
+      .def(false);
+}
+
+// kappa_a for the particles with N_a = 0 and delta_s_a > 0 (a normal, but not a reliable one), from the
+// reliable neighbours' kappa (written before this call); 0 where none is reliable. The reliable
+// particles' kappa is only read, so the pass is race-free.
+template <int D, class Vol>
+void extend_curvature(const StageContext<D>& ctx, const Vol vol, const double* N, double* kappa) {
+  const double* delta = ctx.scalar("delta_s");
+  for_each_particle_sparse(ctx.n(), [&](Index i) {
+    if (N[i] != 0.0 || delta[i] == 0.0) return;
+    double s = 0, f = 0;
+    // kappa_a = sum_b N_b V_b kappa_b W_ab / sum_b N_b V_b W_ab (Shepard mean over reliable neighbours)
+    for (const auto q : ctx.neighbours(i)) {
+      const double wb = N[q.j] * vol[q.j] * q.w;
+      s += wb * kappa[q.j];
+      f += wb;
+    }
+    kappa[i] = f > 0 ? s / f : 0.0;
+  });
+}
+
 // ---- colour jump and surface tension coefficient -----------------------------------------------
 
 // [c]: the largest minus the smallest phase colour (1 for the default colours 0/1); 1 when every

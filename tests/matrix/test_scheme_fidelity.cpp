@@ -1,6 +1,7 @@
 // Scheme fidelity at reduced size: every shipped seed surface-tension scheme (schemes/ tagged "seed")
 // converges on the static droplet, and the remedy of the momentum-conserving tensor (the S* shift)
-// keeps the square droplet stable where the plain tensor is not.
+// keeps the square droplet stable where the plain tensor is not; singularity_removal on the smoothed
+// colour keeps a static drop quiet where the particle colour does not.
 #include "test_helpers.hpp"
 
 #include <meniscus/run.hpp>
@@ -80,5 +81,25 @@ TEST(SchemeFidelity, ShiftedStressTensorRemediesTheTensileInstability) {
   // The plain tensor either goes unstable or misses the jump by far more.
   if (plain["exit_code"] == 0) {
     EXPECT_GT(metric(plain, "dp_rel_err"), 5 * e_shifted + 0.05);
+  }
+}
+
+// singularity_removal's modified pressure p* = p - sigma kappa c on the particle colour c: a particle of the
+// other fluid in the band keeps its full pressure among reduced neighbours and is driven into the drop,
+// and the static drop (R/dx = 12.5) rings up after t ~ 1. On the smoothed colour (the shipped default)
+// p* is continuous and the drop stays quiet. To t = 2, dp from t = 1.
+TEST(SchemeFidelity, SingularityRemovalOnTheSmoothedColourStaysQuiet) {
+  const std::vector<std::string> common = {"scheme=singularity_removal", "time.tf=2", "metrics.0.t_average=1"};
+  auto particle = common;
+  particle.insert(particle.end(), {"scheme.stages.modified_pressure.equations.0.colour=c",
+                                   "scheme.stages.forces.equations.singularity_force.colour=c"});
+  const json smooth = run("static_droplet", "sr_smooth", common), raw = run("static_droplet", "sr_particle", particle);
+  ASSERT_EQ(smooth["exit_code"], 0) << smooth["unstable_reason"];
+  const double ca = metric(smooth, "spurious_ca_max_late");
+  // measured: c_smooth dp +1.0%, spurious Ca 5e-4; c: dp +4%, spurious Ca 8e-3
+  EXPECT_LT(metric(smooth, "dp_rel_err"), 0.02);
+  EXPECT_LT(ca, 1e-3);
+  if (raw["exit_code"] == 0) {
+    EXPECT_GT(metric(raw, "spurious_ca_max_late"), 3 * ca);
   }
 }

@@ -474,6 +474,54 @@ TEST(SurfaceTensionLaplace, InitialSurfaceForceBalancesLaplaceJump) {
   }
 }
 
+// The jump that the initial surface force implies, sum m a_s . (-r_hat)/(2 pi r), over sigma/R_eq (R_eq from the drop's
+// area sum m/rho), for a scheme as edited by `edit` and the scene at `dx`.
+double implied_jump_over_laplace(const json& scheme, double dx) {
+  auto sim = load_with_scheme<2>("st_static_droplet.json", surface_tension_only(scheme), {"dx=" + std::to_string(dx)});
+  sim->evaluate();
+  const auto& st = sim->store;
+  const auto* x = st.vector("x");
+  const auto* acc = st.vector("acc");
+  const double* m = st.scalar("m");
+  const double* rho = st.scalar("rho");
+  const int* phase = st.integer("phase");
+  double dp = 0, area = 0;
+  for (Index i = 0; i < st.size(); ++i) {
+    const auto d = sim->domain.separation(x[i], meniscus::Vec<2>(0.5, 0.5));
+    const double r = d.norm();
+    if (r > 1e-12) dp += m[i] * acc[i].dot(-d / r) / (2 * kPi * r);
+    if (phase[i] == 1) area += m[i] / rho[i];
+  }
+  return dp * std::sqrt(area / kPi);
+}
+
+json with_param(json scheme, const std::string& type, const std::string& key, const json& value) {
+  for (auto& st : scheme["stages"])
+    for (auto& e : st["equations"])
+      if (e["type"] == type) e[key] = value;
+  return scheme;
+}
+
+TEST(SurfaceTensionLaplace, InitialForceJumpConvergesWithTheBandsTails) {
+  // At R/dx = 50 (h = 1.5 dx, quintic) the force of a drop on the lattice must imply sigma/R_eq to 0.3%: the schemes as
+  // shipped give the tails of the band (|n| <= 0.01/h, about 0.5% of grad c) a curvature or a stress. Morris' filter
+  // alone (csf with extend false, the tensor over reliable normals only) leaves that share out and lands about 0.5% low.
+  const double dx = 0.005;
+  for (const char* name : {"csf", "momentum_conserving", "shadloo_yildiz_2011"}) {
+    const json scheme = meniscus::read_json_file(scheme_file(name));
+    const double j = implied_jump_over_laplace(scheme, dx);
+    std::printf("[ static droplet %-26s ] R/dx = 50, t = 0: implied jump / (sigma/R_eq) = %.5f\n", name, j);
+    EXPECT_NEAR(j, 1.0, 0.003) << name;
+  }
+  const json csf = with_param(meniscus::read_json_file(scheme_file("csf")), "interface_curvature", "extend", false);
+  const double j_filtered = implied_jump_over_laplace(csf, dx);
+  json mc = with_param(meniscus::read_json_file(scheme_file("momentum_conserving")), "tensor_surface_force", "reliable_only", true);
+  const double j_mc_filtered = implied_jump_over_laplace(mc, dx);
+  std::printf("[ static droplet filtered tails            ] csf %.5f, momentum_conserving %.5f\n", j_filtered, j_mc_filtered);
+  EXPECT_LT(j_filtered, 0.997);
+  EXPECT_LT(j_mc_filtered, 0.997);
+}
+
 TEST(SurfaceTensionLaplace, StaticDropletPressureJump) {
   // st_static_droplet.json (R = 0.25, sigma = 1, c0 = 20, tf = 0.3): the pressure jump oscillates with the drop's acoustic
   // modes, so it is averaged over 0.1 <= t <= 0.3 (every 10th step). The plain tensor form is left out to save time (its

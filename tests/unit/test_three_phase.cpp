@@ -153,11 +153,14 @@ Diff compare(const std::vector<Vec<2>>& ref, const std::vector<Vec<2>>& got) {
 TEST(MultiphaseCsf, TwoPhasesGiveTheCsfAcceleration) {
   // st_static_droplet.json: a drop of R = 0.25, sigma = 1 (sigma_i = 0.5 each). The sharp indicator against csf with
   // the difference-form normal on the sharp colour: n_outer = -n_drop, kappa_outer = -kappa_drop exactly, so
-  // 0.5 kappa n + 0.5 (-kappa)(-n) = sigma kappa n to round-off.
+  // 0.5 kappa n + 0.5 (-kappa)(-n) = sigma kappa n to round-off. multiphase_csf keeps Morris' filter (no curvature in the
+  // band's tails), so csf is compared without its extension.
   json csf = read_json_file(source_path("schemes/csf.json"));
   for (auto& st : csf["stages"])
-    for (auto& e : st["equations"])
+    for (auto& e : st["equations"]) {
       if (e["type"] == "interface_normal") e["form"] = "difference";
+      if (e["type"] == "interface_curvature") e["extend"] = false;
+    }
   json mp = read_json_file(source_path("schemes/multiphase_csf.json"));
   const auto ref = surface_acc(csf);
   const auto sharp = surface_acc(mp, {"scheme.stages.2.equations.0.indicator=sharp"});
@@ -176,7 +179,8 @@ TEST(MultiphaseCsf, TwoPhasesGiveTheCsfAcceleration) {
     const auto shipped = compare(csf_acc, got);
     std::printf("[ two phases, csf vs %-8s ] max |a_csf| = %.4g, max diff = %.3g, rms relative diff = %.3g; force integral %.4f vs csf %.4f (sigma/R = 4)\n",
                 ind, shipped.max_ref, shipped.max_diff, shipped.rms_rel, laplace_integral(got), laplace_integral(csf_acc));
-    // measured (0.2 dx jitter): rms 7.7% (shepard) / 6.8% (smoothed), integrals 4.064 / 4.048 against csf's 4.118
+    // measured (0.2 dx jitter): rms 8.1% (shepard) / 7.2% (smoothed), integrals 4.064 / 4.048 against csf's 4.127 (with
+    // the curvature extended to the band's tails; 4.118 without)
     EXPECT_LE(shipped.rms_rel, 0.1) << ind;
     EXPECT_NEAR(laplace_integral(got) / laplace_integral(csf_acc), 1.0, 0.03) << ind;
     EXPECT_NEAR(laplace_integral(got) / 4.0, 1.0, 0.05) << ind;
