@@ -43,7 +43,8 @@ RUNS = [
          target="plain WCSPH without the transport-velocity correction, for comparison"),
 ]
 EXTRA = os.path.join(ROOT, "scripts", "results_runs.json")  # further runs added by later issues
-MATRICES = ["seed_interface", "laplace_convergence", "stability", "regularisation"]
+MATRICES = ["seed_interface", "laplace_convergence", "stability", "regularisation", "static_long", "oscillation",
+            "seed_interface_schemes"]
 IMG = os.path.join(ROOT, "docs", "img")
 
 
@@ -232,7 +233,8 @@ def matrix_section(name, mdir, cmd):
     axes = mj["axes"]
     metrics = sorted({k for c in cells for k in c.get("metrics", {})})
     show = [k for k in metrics if k.endswith("rel_err") or k in ("ke_rel_change_max", "mixing_fraction", "circularity",
-                                                                   "spurious_ca", "dp")]
+                                                                   "spurious_ca", "dp", "dp_rel_err_sd", "largest_void",
+                                                                   "spurious_ca_max_late", "period")]
     lines += ["| cell | " + " | ".join(labels.get(a, a) for a in axes) + " | status | t_fail | particles | steps | us/particle-step | "
               + " | ".join(show) + " |", "|---" * (6 + len(axes) + len(show)) + "|"]
     for c in cells:
@@ -257,6 +259,27 @@ def matrix_section(name, mdir, cmd):
         lines.append("")
     if name == "regularisation":
         lines += regularisation_table(cells)
+    if name == "static_long":
+        lines += verdicts(cells, [("stable to t_end", lambda c, m: c["status"] == "completed"),
+                                  ("|dp_rel_err| <= 1%", lambda c, m: (m.get("dp_rel_err") or 1) <= 0.01),
+                                  ("spurious_ca_max_late <= 1e-3", lambda c, m: (m.get("spurious_ca_max_late") or 1) <= 1e-3)])
+    if name == "oscillation":
+        lines += verdicts(cells, [("period within 3% of period_viscous",
+                                   lambda c, m: c["status"] == "completed" and abs(m.get("period_viscous_rel_err") or 1) <= 0.03)])
+    if name == "stability":
+        judged = [c for c in cells if c["axes"].get("dx") == 0.01 and c["axes"].get("kernel") in ("quintic_spline", "wendland_c4")]
+        lines += ["Judged at dx = 0.01 with the quintic spline and Wendland C4 (completed to t = 1, circularity <= 0.5%, "
+                  "largest_void <= 0.9 dx):", ""]
+        lines += verdicts(judged, [("completed", lambda c, m: c["status"] == "completed"),
+                                   ("circularity <= 0.5%", lambda c, m: c["status"] == "completed" and (m.get("circularity") or 1) <= 0.005),
+                                   ("largest_void <= 0.9", lambda c, m: c["status"] == "completed" and (m.get("largest_void") or 9) <= 0.9)])
+        cubic = [c for c in cells if c["axes"].get("kernel") == "cubic_spline" and c["status"] != "completed"]
+        if cubic:
+            lines += ["The cubic spline's failures and their reasons:", ""]
+            for c in cubic:
+                lines.append(f"- {c['id']} " + ", ".join(f"{labels.get(a, a)} {c['axes'].get(a)}" for a in axes if a != "kernel")
+                             + f": {c['status']} at t = {fmt(c.get('t_fail'))}: {c.get('reason', '')}")
+            lines.append("")
     os.makedirs(IMG, exist_ok=True)
     extra = sorted(f[:-4] for f in os.listdir(os.path.join(mdir, "charts")) if f.startswith("series_overlay_by_") and f.endswith(".png")) \
         if os.path.isdir(os.path.join(mdir, "charts")) else []
@@ -266,6 +289,17 @@ def matrix_section(name, mdir, cmd):
             dst = os.path.join(IMG, f"matrix_{name}_{chart}.png")
             shutil.copyfile(src, dst)
             lines += [f"![{name}: {chart}](img/{os.path.basename(dst)})", ""]
+    return lines
+
+
+def verdicts(cells, checks):
+    """How many cells pass each check, and which fail it."""
+    lines = ["| check | pass | failing cells |", "|---|---|---|"]
+    for label, ok in checks:
+        bad = [c for c in cells if not ok(c, c.get("metrics", {}))]
+        names = ", ".join(f"{c['id']} (" + ", ".join(str(v) for v in c["axes"].values()) + ")" for c in bad)
+        lines.append(f"| {label} | {len(cells) - len(bad)} of {len(cells)} | {names or 'none'} |")
+    lines.append("")
     return lines
 
 

@@ -11,6 +11,8 @@
 #include "st_common.hpp"
 #include "../equations/common.hpp"
 
+#include <Eigen/LU>
+
 namespace meniscus::st {
 namespace {
 
@@ -118,7 +120,8 @@ class AdamiColourGradient : public Equation<D> {
 template <int D>
 class AdamiCurvature : public Equation<D> {
  public:
-  explicit AdamiCurvature(const Params& p) : reliable_only_(p.flag("reliable_neighbours_only")) {}
+  explicit AdamiCurvature(const Params& p)
+      : reliable_only_(p.flag("reliable_neighbours_only")), matrix_(p.str("correction") == "matrix") {}
 
   static PluginInfo info() {
     PluginInfo i;
@@ -127,15 +130,25 @@ class AdamiCurvature : public Equation<D> {
             "sum_b V_b (n_hat_a - n_hat_b) . grad_a W_ab / sum_b V_b x_ab . grad_a W_ab (d: dimension; exact for a linear "
             "field on an isotropic neighbourhood, and the denominator corrects for missing neighbours). SIGN as "
             "interface_curvature: positive for a drop of colour 1. Computed where N_a = 1 (0 elsewhere); with "
-            "reliable_neighbours_only, both sums run over neighbours with N_b = 1 only. V: number_density_volume.";
+            "reliable_neighbours_only, both sums run over neighbours with N_b = 1 only. V: number_density_volume. "
+            "correction = matrix: (div n_hat)_a = tr(L_a sum_b V_b (n_hat_b - n_hat_a) (x) grad_a W_ab) with L_a = "
+            "(-sum_b V_b x_ab (x) grad_a W_ab)^-1 (the kernel-gradient correction of Bonet & Lok 1999), exact for a "
+            "linear field on any neighbourhood, where the scalar form assumes an isotropic one: on the static drop's "
+            "lattice the scalar form's force implies a jump +0.8% high at R/dx = 40, the matrix form +0.16%.";
     i.reference = "[A10] S. Adami, X. Y. Hu, N. A. Adams, J. Comput. Phys. 229 (2010) 5011-5021, eq. 20 (as cited by "
-                  "PySPH's AdamiReproducingDivergence)";
+                  "PySPH's AdamiReproducingDivergence); J. Bonet, T.-S. L. Lok, Comput. Methods Appl. Mech. Engrg. 180 "
+                  "(1999) 97-115 (corrected kernel gradient)";
     i.params = {
         P("reliable_neighbours_only", ParamType::Boolean,
           "restrict both sums to neighbours with a reliable normal (N_b = 1); false: all neighbours (n_hat_b = 0 for "
           "unreliable ones), as in PySPH, which gives a spurious curvature at the edges of the band of normals, even "
           "for a flat interface")
             .def(true),
+        P("correction", ParamType::String,
+          "scalar: Adami's normalisation by sum_b V_b x_ab . grad_a W_ab / d; matrix: the full kernel-gradient "
+          "correction matrix (Bonet & Lok 1999)")
+            .def("scalar")
+            .choices({"scalar", "matrix"}),
     };
     return i;
   }
@@ -156,6 +169,10 @@ class AdamiCurvature : public Equation<D> {
     double* kappa = ctx.scalar("kappa");
     const double d = static_cast<double>(dim_);
     const bool reliable_only = reliable_only_;
+    if (matrix_) {
+      run_matrix(ctx, nh, N, V, kappa);
+      return;
+    }
     for_each_particle_sparse(ctx.n(), [&](Index i) {
       if (N[i] == 0.0) {
         kappa[i] = 0.0;
@@ -174,7 +191,29 @@ class AdamiCurvature : public Equation<D> {
   }
 
  private:
+  void run_matrix(const StageContext<D>& ctx, const Vec<D>* nh, const double* N, const double* V, double* kappa) const {
+    using Mat = Eigen::Matrix<double, D, D>;
+    const bool reliable_only = reliable_only_;
+    for_each_particle_sparse(ctx.n(), [&](Index i) {
+      if (N[i] == 0.0) {
+        kappa[i] = 0.0;
+        return;
+      }
+      const Vec<D> na = nh[i];
+      Mat M = Mat::Zero(), G = Mat::Zero();
+      // kappa_a = -tr(L_a sum_b V_b (n_hat_b - n_hat_a) (x) grad_a W_ab), L_a^-1 = -sum_b V_b x_ab (x) grad_a W_ab (Bonet & Lok 1999)
+      for (const auto q : ctx.neighbours(i)) {
+        const double wb = (reliable_only ? N[q.j] : 1.0) * V[q.j] * q.f;
+        M.noalias() -= wb * q.rij * q.rij.transpose();
+        G.noalias() += wb * (nh[q.j] - na) * q.rij.transpose();
+      }
+      const double det = M.determinant();
+      kappa[i] = std::abs(det) > 1e-12 * std::pow(M.trace(), D) ? -(G * M.inverse()).trace() : 0.0;
+    });
+  }
+
   bool reliable_only_;
+  bool matrix_;
   int dim_ = D;
 };
 

@@ -506,8 +506,9 @@ TEST(SurfaceTensionLaplace, InitialForceJumpConvergesWithTheBandsTails) {
   // At R/dx = 50 (h = 1.5 dx, quintic) the force of a drop on the lattice must imply sigma/R_eq to 0.3%: the schemes as
   // shipped give the tails of the band (|n| <= 0.01/h, about 0.5% of grad c) a curvature or a stress. Morris' filter
   // alone (csf with extend false, the tensor over reliable normals only) leaves that share out and lands about 0.5% low.
+  // adami_2010 (no filter, epsilon_h = 0) needs the matrix-corrected divergence for its curvature instead.
   const double dx = 0.005;
-  for (const char* name : {"csf", "momentum_conserving", "shadloo_yildiz_2011"}) {
+  for (const char* name : {"csf", "momentum_conserving", "shadloo_yildiz_2011", "adami_2010"}) {
     const json scheme = meniscus::read_json_file(scheme_file(name));
     const double j = implied_jump_over_laplace(scheme, dx);
     std::printf("[ static droplet %-26s ] R/dx = 50, t = 0: implied jump / (sigma/R_eq) = %.5f\n", name, j);
@@ -517,9 +518,15 @@ TEST(SurfaceTensionLaplace, InitialForceJumpConvergesWithTheBandsTails) {
   const double j_filtered = implied_jump_over_laplace(csf, dx);
   json mc = with_param(meniscus::read_json_file(scheme_file("momentum_conserving")), "tensor_surface_force", "reliable_only", true);
   const double j_mc_filtered = implied_jump_over_laplace(mc, dx);
-  std::printf("[ static droplet filtered tails            ] csf %.5f, momentum_conserving %.5f\n", j_filtered, j_mc_filtered);
+  // adami_2010's curvature with Adami's scalar normalisation (an isotropic neighbourhood assumed) instead of the shipped
+  // matrix correction: about 0.8% high at any resolution on this lattice.
+  const json adami = with_param(meniscus::read_json_file(scheme_file("adami_2010")), "adami_curvature", "correction", "scalar");
+  const double j_adami_scalar = implied_jump_over_laplace(adami, dx);
+  std::printf("[ static droplet filtered tails / scalar   ] csf %.5f, momentum_conserving %.5f, adami_2010 %.5f\n", j_filtered,
+              j_mc_filtered, j_adami_scalar);
   EXPECT_LT(j_filtered, 0.997);
   EXPECT_LT(j_mc_filtered, 0.997);
+  EXPECT_GT(j_adami_scalar, 1.005);
 }
 
 TEST(SurfaceTensionLaplace, StaticDropletPressureJump) {
