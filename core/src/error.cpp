@@ -72,6 +72,9 @@ std::vector<std::string> nearest_names(const std::string& name, const std::vecto
     std::size_t d = edit_distance(name, c);
     // A candidate containing the name (or vice versa) is a good suggestion even if far in edits.
     if (c.find(name) != std::string::npos || name.find(c) != std::string::npos) d = std::min<std::size_t>(d, 2);
+    // So is one that begins like it ('quintc' for quintic_spline): the distance to the candidate's prefix, plus one.
+    for (std::size_t len = name.size() > 1 ? name.size() - 1 : 1; len <= name.size() + 1 && len < c.size(); ++len)
+      d = std::min(d, 1 + edit_distance(name, c.substr(0, len)));
     scored.emplace_back(d, c);
   }
   std::stable_sort(scored.begin(), scored.end(), [](auto& x, auto& y) { return x.first < y.first; });
@@ -79,7 +82,8 @@ std::vector<std::string> nearest_names(const std::string& name, const std::vecto
   const std::size_t limit = std::max<std::size_t>(3, name.size() / 2);
   for (auto& [d, c] : scored) {
     if (out.size() >= max_n) break;
-    if (d <= limit) out.push_back(c);
+    // a name may come from several places (schemes/ of two data directories): suggest it once
+    if (d <= limit && std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
   }
   return out;
 }

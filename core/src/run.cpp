@@ -544,11 +544,16 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   json metrics = json::object();
+  json warnings = json::array();
   for (auto& m : sim.metrics) {
     auto names = m.metric->names();
     auto vals = m.metric->final_values();
     for (std::size_t k = 0; k < names.size() && k < vals.size(); ++k)
       metrics[names[k]] = std::isfinite(vals[k]) ? json(vals[k]) : json(nullptr);
+    for (auto& w : m.metric->warnings()) {
+      warnings.push_back("metric " + m.id + ": " + w);
+      spdlog::warn("{}: metric {}: {}", sim.name, m.id, w);
+    }
   }
   json timings = json::object(), setup_timings = json::object();
   for (auto& [k, v] : sim.timers) {
@@ -597,6 +602,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       {"unstable_particles", offenders_file.empty() ? json(nullptr) : json(fs::absolute(offenders_file).string())},
       {"checkpoint_t", checkpoint_t >= 0 ? json(checkpoint_t) : json(nullptr)},
       {"metrics", metrics},
+      {"warnings", warnings},
       {"timings_s", timings},
       {"output_cost", output_cost},
       {"setup_s", std::chrono::duration<double>(loop_start - t_build).count()},
@@ -625,6 +631,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
                sim.scheme_name, status, cmp.empty() ? "" : ": ", cmp, n, sim.step, sim.t, wall,
                summary["us_per_particle_step"].template get<double>(), rest, fs::absolute(dir).string());
     if (!reason.empty()) fmt::print("  reason: {}\n", reason);
+    for (auto& w : warnings) fmt::print("  warning: {}\n", w.template get<std::string>());
     if (!offenders_file.empty())
       fmt::print("  offending particles and their neighbours: {}; last healthy state (t = {:.4g}): {}\n",
                  fs::absolute(offenders_file).string(), checkpoint_t, fs::absolute(ckpt).string());

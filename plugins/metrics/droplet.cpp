@@ -11,6 +11,8 @@
 
 #include "viscous_drop_mode.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -109,7 +111,9 @@ class LaplacePressure : public Metric<D> {
             "of the complete windows' means, so the ringing is averaged over whole periods, not aliased; dp_exact is the mean "
             "over the same samples, and dp_rel_err_sd = the standard deviation of the windows' means over dp_exact, the "
             "uncertainty of dp_rel_err (NaN with fewer than 2 windows; with no complete window the summary takes the plain "
-            "mean of the samples since t_average). Sample at least 20 times a window (output.metrics_every does by default).",
+            "mean of the samples since t_average, and says so in summary.json \"warnings\"; a run that ends before "
+            "t_average gets the last sample's values and a warning). Sample at least 20 times a window "
+            "(output.metrics_every does by default).",
             "Laplace law dp = sigma kappa; Morris 2000 (Int. J. Numer. Meth. Fluids 33:333) sec. 5.1; Adami, Hu & Adams 2010 "
             "(J. Comput. Phys. 229:5011) sec. 4.1; PySPH examples/surface_tension/equilibrium_rod.py",
             {P("inner", T::Integer, "index of the drop's fluid in the scene's fluids").min(0).def(1),
@@ -150,6 +154,7 @@ class LaplacePressure : public Metric<D> {
       }
       window_ = c0 > 0 ? c.domain->length().maxCoeff() / c0 : 0.0;  // the box's acoustic period L/c0
     }
+    last_t_ = c.t;
     vmax_ = 0;
     double area = 0;
     for (Index i = 0; i < c.store->size(); ++i) {
@@ -178,7 +183,7 @@ class LaplacePressure : public Metric<D> {
   }
   std::vector<double> values() const override { return row(dp_, dp_exact_, spread()); }
   std::vector<double> final_values() const override {
-    if (t_avg_ < 0) return values();
+    if (t_avg_ < 0 || n_all_ == 0) return values();  // no sample since t_average: the last one (see warnings())
     if (windows_.empty()) return row(n_all_ > 0 ? sum_all_ / n_all_ : NAN, n_all_ > 0 ? sum_exact_ / n_all_ : NAN, NAN);
     double s = 0;
     for (double w : windows_) s += w;
@@ -214,12 +219,24 @@ class LaplacePressure : public Metric<D> {
     for (double w : windows_) ss += (w - mean) * (w - mean);
     return std::sqrt(ss / static_cast<double>(k - 1)) / (exact_windows_ / n_windowed_);
   }
+  std::vector<std::string> warnings() const override {
+    if (t_avg_ < 0 || last_t_ < 0) return {};
+    if (n_all_ == 0)
+      return {fmt::format("t_average = {:g} is past the run's end (t = {:g}): dp is the last sample's, not an average; "
+                          "lower the metric's t_average or run longer", t_avg_, last_t_)};
+    if (window_ > 0 && windows_.empty())
+      return {fmt::format("the samples since t_average = {:g} (to t = {:g}) fill no whole window of {:g}: dp is their plain "
+                          "mean, which may alias the acoustic ringing, and dp_rel_err_sd is not known",
+                          t_avg_, last_t_, window_)};
+    return {};
+  }
   std::vector<double> row(double dp, double exact, double sd) const {
     return {dp, exact, std::abs(dp - exact) / exact, vmax_, ca_, ca_late_, sd};
   }
   int inner_, outer_;
   double margin_, t_avg_, window_;
   double dp_ = NAN, dp_exact_ = NAN, vmax_ = NAN, ca_ = NAN, ca_late_ = NAN;
+  double last_t_ = -1;  // time of the last sample
   std::vector<std::pair<double, double>> history_;  // (t, spurious_ca) of every sample
   double sum_all_ = 0, sum_exact_ = 0;  // every sample since t_average
   long n_all_ = 0;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <random>
 
@@ -577,4 +578,34 @@ TEST(Metrics, BenchmarkScenesLoad) {
 }
 
 }  // namespace
+}  // namespace meniscus::testing
+
+namespace meniscus::testing {
+
+// A run that ends before laplace_pressure's t_average, or fills no whole averaging window after it, still reports dp
+// (the last sample's, or the plain mean) and says so in summary.json "warnings", with these exact words.
+TEST(Metrics, LaplacePressureShortRunsWarnInTheSummary) {
+  const json early = run_scene_summary("static_droplet", "lp_short", {"dx=0.05", "time.tf=0.1", "output.vtk=false"});
+  ASSERT_EQ(early["exit_code"], 0);
+  ASSERT_EQ(early["warnings"].size(), 1u);
+  EXPECT_EQ(early["warnings"][0].get<std::string>(),
+            "metric laplace_pressure: t_average = 0.5 is past the run's end (t = 0.1): dp is the last sample's, not an "
+            "average; lower the metric's t_average or run longer");
+  ASSERT_TRUE(early["metrics"]["dp"].is_number());
+  std::ifstream csv(early["output_dir"].get<std::string>() + "/metrics.csv");
+  std::string line, last;
+  while (std::getline(csv, line)) if (!line.empty()) last = line;
+  const double dp_last = std::stod(last.substr(last.find(',', last.find(',') + 1) + 1));  // step,t,dp,...
+  EXPECT_NEAR(early["metrics"]["dp"].get<double>(), dp_last, 1e-9 * std::abs(dp_last));
+
+  const json partial = run_scene_summary("static_droplet", "lp_partial", {"dx=0.05", "time.tf=0.52", "output.vtk=false"});
+  ASSERT_EQ(partial["warnings"].size(), 1u);
+  EXPECT_EQ(partial["warnings"][0].get<std::string>(),
+            "metric laplace_pressure: the samples since t_average = 0.5 (to t = 0.52) fill no whole window of 0.05: dp is "
+            "their plain mean, which may alias the acoustic ringing, and dp_rel_err_sd is not known");
+  EXPECT_TRUE(partial["metrics"]["dp_rel_err_sd"].is_null());
+
+  const json full = run_scene_summary("static_droplet", "lp_full", {"dx=0.05", "time.tf=0.65", "output.vtk=false"});
+  EXPECT_TRUE(full["warnings"].empty());
+}
 }  // namespace meniscus::testing

@@ -57,6 +57,9 @@ class Metric {
   virtual std::vector<double> final_values() const { return values(); }
   // Does sample() read the neighbour list? (the list is brought up to date for it before sampling).
   virtual bool uses_neighbours() const { return true; }
+  // What the summary's values could not be as asked, in a sentence each (e.g. an average asked from a time
+  // the run never reached): logged at the end of the run and written to summary.json "warnings".
+  virtual std::vector<std::string> warnings() const { return {}; }
 };
 
 // Initial-velocity (or other field) initializers applied to a region's particles at load.
