@@ -145,6 +145,11 @@ std::vector<BadCase> bad_cases() {
        "/regions/0/velocity/type", {"a registered initializer plugin", "'taylor_green'"}},
       {"UnknownSchemeName", {{kScene, patched(R"({"scheme": "csff"})")}}, "", "", "/scheme",
        {"the name of a scheme in schemes/", "found 'csff'", "'csf'"}},
+      // a name that begins like an id, and a scheme found in two data directories suggested once
+      {"UnknownKernelPrefix", {{kScene, patched(R"({"kernel": "quintc"})")}}, "", "", "/kernel",
+       {"found 'quintc' (did you mean 'quintic_spline'?)"}},
+      {"UnknownSchemeSuggestedOnce", {{kScene, patched(R"({"scheme": "cfs"})")}}, "", "", "/scheme",
+       {"found 'cfs' (did you mean 'csf', 'csf_fixed_width_curvature' or 'csf_smooth_curvature'?)"}},
       {"UndefinedConstant",
        {{kScene, with_scheme(R"({"stages": [{"name": "eos", "equations": [{"type": "eos_isothermal", "c0": "$c1"}]}]})")}}, "",
        "", "/scheme/stages/0/equations/0/c0", {"a constant defined in the scene's (or the scheme's) \"constants\"", "'$c1'", "'c0'"}},
