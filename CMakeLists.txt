@@ -84,6 +84,8 @@ set_target_properties(meniscus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINAR
 include(CMakePackageConfigHelpers)
 install(TARGETS meniscus_core EXPORT MeniscusTargets LIBRARY DESTINATION lib INCLUDES DESTINATION include)
 install(DIRECTORY core/include/meniscus DESTINATION include)
+# The installed binary finds libmeniscus.so beside it in any prefix, without LD_LIBRARY_PATH.
+set_target_properties(meniscus PROPERTIES INSTALL_RPATH "$ORIGIN/../lib")
 install(TARGETS meniscus RUNTIME DESTINATION bin)
 install(EXPORT MeniscusTargets NAMESPACE meniscus:: DESTINATION lib/cmake/Meniscus)
 configure_package_config_file(cmake/MeniscusConfig.cmake.in ${CMAKE_BINARY_DIR}/MeniscusConfig.cmake
