@@ -17,19 +17,7 @@ using namespace meniscus;
 
 namespace {
 
-// The schemes in schemes/ that carry `tag` in their "tags".
-std::vector<std::string> tagged_schemes(const std::string& tag) {
-  std::vector<std::string> out;
-  for (const auto& e : fs::directory_iterator(meniscus::testing::source_path("schemes"))) {
-    if (e.path().extension() != ".json") continue;
-    std::ifstream in(e.path());
-    const json s = json::parse(in);
-    const json tags = s.value("tags", json::array());
-    if (std::find(tags.begin(), tags.end(), tag) != tags.end()) out.push_back(e.path().stem().string());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
+using meniscus::testing::tagged_schemes;
 
 json run(const std::string& scene, const std::string& tag, std::vector<std::string> sets) {
   sets.push_back("output.vtk=false");

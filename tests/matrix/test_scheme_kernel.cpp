@@ -15,7 +15,8 @@ using namespace meniscus;
 
 namespace {
 
-const std::vector<std::string> kSchemes = {"csf", "momentum_conserving", "singularity_removal", "adami_2010", "shadloo_yildiz_2011"};
+// The seed schemes (schemes/ tagged "seed").
+const std::vector<std::string> kSchemes = meniscus::testing::tagged_schemes("seed");
 const std::vector<std::string> kKernels = {"cubic_spline", "quintic_spline", "wendland_c2", "wendland_c4", "gaussian"};
 
 json run(const std::string& scene, const std::string& tag, std::vector<std::string> sets) {

@@ -5,6 +5,8 @@
 //
 // Sign convention under test: n = grad c points from colour 0 into colour 1, kappa = -div n_hat is
 // positive for a drop of colour 1, and every scheme gives a higher pressure inside the drop.
+#include "test_helpers.hpp"
+
 #include <meniscus/error.hpp>
 #include <meniscus/registry.hpp>
 #include <meniscus/scene.hpp>
@@ -27,8 +29,8 @@ using meniscus::Index;
 using meniscus::json;
 constexpr double kPi = 3.14159265358979323846;
 
-const std::vector<std::string> kSchemes = {"csf", "momentum_conserving", "singularity_removal", "adami_2010",
-                                           "shadloo_yildiz_2011"};
+// The seed schemes (schemes/ tagged "seed").
+const std::vector<std::string> kSchemes = meniscus::testing::tagged_schemes("seed");
 const std::vector<std::string> kKernels = {"cubic_spline", "quintic_spline", "wendland_c2", "wendland_c4", "gaussian"};
 
 std::string data_file(const std::string& name) { return std::string(MENISCUS_SOURCE_DIR) + "/tests/data/" + name; }
