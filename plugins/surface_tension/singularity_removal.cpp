@@ -24,10 +24,11 @@ class SingularityPressure : public Equation<D> {
   static PluginInfo info() {
     PluginInfo i;
     i.id = "singularity_pressure";
-    i.doc = "Modified pressure p_star_a = p_a - sigma_a N_a kappa_a c_a/[c], written to its own field p_star (p keeps "
+    i.doc = "Modified pressure p_star_a = p_a - sigma_a kappa_a c_a/[c], written to its own field p_star (p keeps "
             "the thermodynamic pressure, which metrics read); use it with pressure_gradient {\"pressure\": \"p_star\"} in a "
-            "later stage. Only reliable particles' curvature is used (N_a = 1). With singularity_force this replaces the CSF "
-            "force: sigma kappa grad c = grad(sigma kappa c) - sigma c grad kappa.";
+            "later stage. kappa is the curvature equation's: 0 where the normal is not reliable (N_a = 0) unless that "
+            "equation extends it to the band's tails. With singularity_force this replaces the CSF force: sigma kappa "
+            "grad c = grad(sigma kappa c) - sigma c grad kappa.";
     i.reference = "Reference doc (Kurapati 2017), 'Removing the Singularity' (p* = p - sigma kappa c, [c] = 1)";
     i.params = {colour_param()};
     return i;
@@ -35,7 +36,7 @@ class SingularityPressure : public Equation<D> {
 
   FieldUse fields() const override {
     FieldUse u;
-    u.reads = {S("p"), S("kappa"), S("N"), S(colour_), I("phase")};
+    u.reads = {S("p"), S("kappa"), S(colour_), I("phase")};
     u.writes = {S("p_star")};
     return u;
   }
@@ -47,13 +48,12 @@ class SingularityPressure : public Equation<D> {
     particle_sigma(ctx, sigma_);
     const double* sigma = sigma_.data();
     const double* kappa = ctx.scalar("kappa");
-    const double* N = ctx.scalar("N");
     const double* c = ctx.scalar(colour_);
     const double* p = ctx.scalar("p");
     double* p_star = ctx.scalar("p_star");
     const double inv_jump = inv_jump_;
-    // p*_a = p_a - sigma kappa_a c_a, reliable curvature only (reference doc, "Removing the Singularity")
-    for_each_particle(ctx.n(), [&](Index i) { p_star[i] = p[i] - sigma[i] * N[i] * kappa[i] * c[i] * inv_jump; });
+    // p*_a = p_a - sigma kappa_a c_a (reference doc, "Removing the Singularity")
+    for_each_particle(ctx.n(), [&](Index i) { p_star[i] = p[i] - sigma[i] * kappa[i] * c[i] * inv_jump; });
   }
 
  private:
@@ -71,9 +71,9 @@ class SingularityForce : public Equation<D> {
     PluginInfo i;
     i.id = "singularity_force";
     i.doc = "Remainder of the split CSF force: acc_a += -(sigma_a/rho_a) (c_a/[c]) (grad kappa)_a with the SPH gradient "
-            "(grad kappa)_a = sum_b w_b (N_b kappa_b - N_a kappa_a) grad_a W_ab over reliable curvatures (w_b = m_b/rho_b "
-            "or V_b). Use with singularity_pressure, which moves grad(sigma kappa c) into the pressure. Time-step limit "
-            "0.25 sqrt(rho_min h^3/(2 pi sigma_max)).";
+            "(grad kappa)_a = sum_b w_b (kappa_b - kappa_a) grad_a W_ab (w_b = m_b/rho_b or V_b; kappa as in "
+            "singularity_pressure). Use with singularity_pressure, which moves grad(sigma kappa c) into the pressure. Time-step "
+            "limit 0.25 sqrt(rho_min h^3/(2 pi sigma_max)).";
     i.reference = "Reference doc (Kurapati 2017), 'Removing the Singularity' (F*_s = -sigma c grad kappa)";
     i.params = {volume_weights_param(), colour_param()};
     return i;
@@ -81,7 +81,7 @@ class SingularityForce : public Equation<D> {
 
   FieldUse fields() const override {
     FieldUse u;
-    u.reads = {S("rho"), S("kappa"), S("N"), S(colour_), I("phase")};
+    u.reads = {S("rho"), S("kappa"), S(colour_), I("phase")};
     add_volume_reads(u, number_);
     u.accumulates = {V("acc")};
     return u;
@@ -97,17 +97,16 @@ class SingularityForce : public Equation<D> {
     const double* sigma = sigma_.data();
     const double* rho = ctx.scalar("rho");
     const double* kappa = ctx.scalar("kappa");
-    const double* N = ctx.scalar("N");
     const double* c = ctx.scalar(colour_);
     Vec<D>* acc = ctx.vector("acc");
     const double inv_jump = inv_jump_;
     with_volumes(ctx, number_, [&](const auto vol) {
       for_each_particle(ctx.n(), [&](Index i) {
-        const double ka = N[i] * kappa[i];
+        const double ka = kappa[i];
         Vec<D> g = Vec<D>::Zero();
-        // (grad kappa)_a = sum_b m_b/rho_b (N_b kappa_b - N_a kappa_a) grad_a W_ab; a_a = -(sigma/rho_a) c_a grad kappa
+        // (grad kappa)_a = sum_b m_b/rho_b (kappa_b - kappa_a) grad_a W_ab; a_a = -(sigma/rho_a) c_a grad kappa
         // (reference doc, "Removing the Singularity")
-        for (const auto q : ctx.neighbours(i)) g += (vol[q.j] * (N[q.j] * kappa[q.j] - ka) * q.f) * q.rij;
+        for (const auto q : ctx.neighbours(i)) g += (vol[q.j] * (kappa[q.j] - ka) * q.f) * q.rij;
         acc[i] -= (sigma[i] * c[i] * inv_jump / rho[i]) * g;
       });
     });
