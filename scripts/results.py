@@ -261,8 +261,8 @@ def matrix_section(name, mdir, cmd):
         lines += regularisation_table(cells)
     if name == "static_long":
         lines += verdicts(cells, [("stable to t_end", lambda c, m: c["status"] == "completed"),
-                                  ("|dp_rel_err| <= 1%", lambda c, m: (m.get("dp_rel_err") or 1) <= 0.01),
-                                  ("spurious_ca_max_late <= 1e-3", lambda c, m: (m.get("spurious_ca_max_late") or 1) <= 1e-3)])
+                                  ("|dp_rel_err| <= 1%", lambda c, m: abs(m.get("dp_rel_err", 1)) <= 0.01),
+                                  ("spurious_ca_max_late <= 1e-3", lambda c, m: m.get("spurious_ca_max_late", 1) <= 1e-3)])
     if name == "oscillation":
         lines += verdicts(cells, [("period within 3% of period_viscous",
                                    lambda c, m: c["status"] == "completed" and abs(m.get("period_viscous_rel_err") or 1) <= 0.03)])
