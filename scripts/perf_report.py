@@ -37,6 +37,7 @@ BENCH = os.path.join(ROOT, "build", "bin", "meniscus_bench")
 DOC = os.path.join(ROOT, "docs", "performance.md")
 IMG = os.path.join(ROOT, "docs", "img")
 PYSPH_JSON = os.path.join(ROOT, "build", "compare_pysph.json")
+CONTENTION_JSON = os.path.join(ROOT, "build", "contention.json")
 RAW_JSON = os.path.join(ROOT, "build", "perf_report.json")  # the raw figures of the last run
 HEAVY = 1.5  # load average above which raw figures without a CPU account (older ones) are flagged as loaded
 
@@ -47,6 +48,48 @@ T_FLAT = 0.30     # cost flat within 30% from N = 1e4 to 1e6
 T_NEIGH = 0.20    # neighbour search + periodic handling share of a step
 T_OUTPUT = 0.05   # extra wall time with output every 100 steps
 T_PYSPH = 10.0    # particle-steps per second over PySPH's
+
+
+def contention_section(path):
+    """Concurrent runs (issue 37) from the JSON of `bash bench/contention.sh`."""
+    L = ["## Concurrent runs (`bench/contention.sh`)", ""]
+    if not os.path.exists(path):
+        return L + ["Not measured: run `bash bench/contention.sh`, then this script.", ""]
+    c = json.load(open(path))
+    env = ", ".join(f"{k}={v}" for k, v in c.get("env", {}).items()) or "none"
+    L += [f"From `{c['command']}` ({c.get('date', '?')}, {c.get('cpu', '?')}, {c['cores']} cores, git {c.get('git_revision', '?')}; "
+          f"OpenMP variables set by the caller: {env}). Each run is the static droplet at dx = 0.01 (10^4 particles) for "
+          f"{c.get('steps', 300)} steps at the default thread count ({c['threads']}). Concurrent slowdown = wall time of two runs "
+          "started together over the same two one after the other (done when <= 1.25); busy-core slowdown = us per "
+          "particle-step beside `yes` pinned to one core over alone (done when <= 2). "
+          f"The run beside the busy loop warned that the machine was busy: {'yes' if c.get('busy_warned') else 'no'}.", "",
+          "| repeat | sequential s | concurrent s | concurrent slowdown | us/particle-step alone | beside a busy core | busy-core slowdown |",
+          "|---|---|---|---|---|---|---|"]
+    for i, r in enumerate(c["rows"]):
+        L.append(f"| {i} | {r['sequential_s']:.3f} | {r['concurrent_s']:.3f} | {r['concurrent_slowdown']:.3f} | "
+                 f"{r['us_alone']:.3f} | {r['us_beside_busy']:.3f} | {r['busy_slowdown']:.3f} |")
+    L += ["", f"Median: concurrent slowdown {c['median_concurrent_slowdown']:.3f}, busy-core slowdown "
+          f"{c['median_busy_slowdown']:.3f}, lone run {c['median_us_alone']:.3f} us/particle-step.", ""]
+    for v in c.get("variants", []):
+        L.append(f"- with {v['label']}: concurrent slowdown {v['median_concurrent_slowdown']:.3f}, busy-core slowdown "
+                 f"{v['median_busy_slowdown']:.3f}, lone run {v['median_us_alone']:.3f} us/particle-step")
+    if c.get("variants"):
+        L.append("")
+    return L
+
+
+def splice_section(doc, lines):
+    """Replace (or add before the load table) the section whose heading is lines[0] in the file doc."""
+    text = open(doc).read().split("\n") if os.path.exists(doc) else []
+    head = lines[0]
+    if head in text:
+        i = text.index(head)
+        j = next((k for k in range(i + 1, len(text)) if text[k].startswith("## ")), len(text))
+        text[i:j] = lines
+    else:
+        k = next((k for k, l in enumerate(text) if l.startswith("## Load average")), len(text))
+        text[k:k] = lines
+    open(doc, "w").write("\n".join(text).rstrip("\n") + "\n")
 
 
 def sh(cmd):
@@ -598,7 +641,13 @@ def main():
                     "(build/perf_report.json) instead of measuring")
     ap.add_argument("--repeat", type=int, default=1, metavar="N", help="run each scaling configuration N times, interleaved, "
                     "and report the fastest (every run's figure is shown beside it)")
+    ap.add_argument("--contention-only", action="store_true", help="rewrite only the concurrent-runs section of "
+                    "docs/performance.md from build/contention.json (bash bench/contention.sh), measuring nothing")
     a = ap.parse_args()
+    if a.contention_only:
+        splice_section(DOC, contention_section(CONTENTION_JSON))
+        print(f"wrote the concurrent-runs section of {os.path.relpath(DOC, ROOT)}")
+        return
     for b in (BIN, BENCH):
         if not os.path.exists(b):
             sys.exit(f"{os.path.relpath(b, ROOT)} not found: build first (cmake --build build -j2 --target meniscus meniscus_bench)")
@@ -1197,6 +1246,8 @@ def main():
             " / every100 " + ", ".join(f"{r['wall_s']:.3g}" for r in res["every100"] if r.get("wall_s")) +
             (" (cost measured in each: " + ", ".join(f"{c['of_run_without']:+.2%}" for c in o["costs"]) + ")" if o["costs"] else "")
             for o, (_, res) in zip(ov, outp)), ""]
+
+    L += contention_section(CONTENTION_JSON)
 
     L += ["## PySPH comparison", ""]
     if py:

@@ -15,10 +15,10 @@ gtest_discover_tests(meniscus_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit 
 # An out-of-tree plugin built against this build tree, loaded at run time.
 add_test(NAME external_plugin
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external_plugin.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} $<TARGET_FILE:meniscus>)
-set_tests_properties(external_plugin PROPERTIES LABELS unit TIMEOUT 300)
+set_tests_properties(external_plugin PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")
 add_test(NAME install_prefix
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_prefix.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-set_tests_properties(install_prefix PROPERTIES LABELS unit TIMEOUT 300)
+set_tests_properties(install_prefix PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")
 
 # Fuzzing of the loaders: the corpus replay (ctest fuzz_corpus_replay, label unit) always; the
 # libFuzzer target with -DMENISCUS_FUZZ=ON and clang.

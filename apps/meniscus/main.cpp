@@ -10,7 +10,9 @@
 #include <fmt/format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -90,7 +92,19 @@ void print_plugins() {
 
 }  // namespace
 
+// libgomp reads its barrier spin count once, when it loads, before main. Its default (300000 spins) holds a
+// core long enough that two runs sharing the cores wait on each other's spinning threads and slow many-fold;
+// 300 spins costs a lone run about 1.5% (docs/performance.md, bench/contention.sh). So unless the user chose a
+// wait policy or spin count, the process sets one and starts itself again.
+static void short_openmp_spin(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
+  if (setenv("GOMP_SPINCOUNT", "300", 1) != 0) return;
+  execv("/proc/self/exe", argv);  // returns only on failure: go on with libgomp's default
+  unsetenv("GOMP_SPINCOUNT");
+}
+
 int main(int argc, char** argv) {
+  short_openmp_spin(argv);
   CLI::App app{"Meniscus: SPH multiphase flow with surface tension"};
   app.require_subcommand(0, 1);
   std::string log_level = "info";
@@ -102,7 +116,7 @@ int main(int argc, char** argv) {
   run->add_option("scene", opt.scene, "scene JSON file");
   run->add_option("--out", opt.out, "output folder (default: runs/<scene name>)");
   run->add_option("--set", opt.sets, "override a scene value: PATH=VALUE (VALUE parsed as JSON, else a string)")->take_all();
-  run->add_option("--threads", opt.threads, "OpenMP threads (default: all cores)");
+  run->add_option("--threads", opt.threads, "OpenMP threads (default: OMP_NUM_THREADS, else the cores this process may use: affinity mask, cgroup quota)");
   run->add_option("--plugin", opt.plugins, "load an external plugin library (.so)")->take_all();
   run->add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   run->add_flag("--force", opt.force, "overwrite an earlier run in the output folder");
@@ -120,7 +134,7 @@ int main(int argc, char** argv) {
   auto* matrix = app.add_subcommand("matrix", "run a scheme-comparison matrix: one `meniscus run` per cell, in parallel");
   matrix->add_option("matrix", mopt.file, "matrix JSON file (optional with --collect)");
   matrix->add_option("--out", mopt.out, "output folder (default: runs/matrix_<name>)");
-  matrix->add_option("--jobs,-j", mopt.jobs, "cells run at once (default: cores / threads_per_cell)");
+  matrix->add_option("--jobs,-j", mopt.jobs, "cells run at once (default and most: usable cores / threads_per_cell)");
   matrix->add_flag("--resume", mopt.resume, "skip cells whose summary.json is complete; rerun the others");
   matrix->add_flag("--force", mopt.force, "start afresh in a folder holding an earlier matrix");
   matrix->add_flag("--plan", mopt.plan, "write plan.txt (one `meniscus run` command per cell) and matrix.json, run nothing");

@@ -3,6 +3,7 @@
 #include "matrix.hpp"
 
 #include <meniscus/error.hpp>
+#include <meniscus/machine.hpp>
 #include <meniscus/output.hpp>
 #include <meniscus/params.hpp>
 #include <meniscus/run.hpp>
@@ -517,9 +518,22 @@ int run_matrix(const MatrixOptions& opt) {
       queue.push_back(i);
     }
   }
-  const int jobs = opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency() / std::max(1u, static_cast<unsigned>(m.threads_per_cell)));
-  spdlog::info("{}: {} cells ({} to run{}), {} jobs, scene {} -> {}", m.name, m.cells.size(), queue.size(),
-               skipped ? fmt::format(", {} complete already", skipped) : "", jobs, m.scene, adir);
+  // Never more threads at once than the cores this process may use: oversubscribed OpenMP runs wait on
+  // each other's barriers and slow many-fold (issue 37), where queueing the cells costs nothing.
+  const int cores = usable_cores();
+  if (m.threads_per_cell > cores) {
+    spdlog::warn("{}: threads_per_cell {} is more than the {} cores this process may use: each cell runs {} threads",
+                 m.name, m.threads_per_cell, cores, cores);
+    m.threads_per_cell = cores;
+  }
+  const int fit = std::max(1, cores / m.threads_per_cell);
+  const int jobs = opt.jobs > 0 ? std::min(opt.jobs, fit) : fit;
+  if (opt.jobs > jobs)
+    spdlog::warn("{}: --jobs {} x {} thread{} a cell would oversubscribe the {} core{} this process may use: {} at once",
+                 m.name, opt.jobs, m.threads_per_cell, m.threads_per_cell == 1 ? "" : "s", cores, cores == 1 ? "" : "s", jobs);
+  spdlog::info("{}: {} cells ({} to run{}), {} job{} x {} thread{} on {} core{}, scene {} -> {}", m.name, m.cells.size(),
+               queue.size(), skipped ? fmt::format(", {} complete already", skipped) : "", jobs, jobs == 1 ? "" : "s",
+               m.threads_per_cell, m.threads_per_cell == 1 ? "" : "s", cores, cores == 1 ? "" : "s", m.scene, adir);
   write_results(m, dir);
 
   struct Running {

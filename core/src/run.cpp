@@ -1,5 +1,6 @@
 #include <meniscus/checkpoint.hpp>
 #include <meniscus/error.hpp>
+#include <meniscus/machine.hpp>
 #include <meniscus/output.hpp>
 #include <meniscus/registry.hpp>
 #include <meniscus/run.hpp>
@@ -12,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <csignal>
 #include <filesystem>
 #include <fmt/format.h>
@@ -153,6 +155,15 @@ Totals<D> totals(const Simulation<D>& sim) {
   return t;
 }
 
+// The OpenMP settings a run's speed depends on, as the process got them (the meniscus command line sets
+// GOMP_SPINCOUNT when neither is given).
+json openmp_env() {
+  json e = json::object();
+  for (const char* k : {"OMP_NUM_THREADS", "OMP_WAIT_POLICY", "GOMP_SPINCOUNT", "OMP_PROC_BIND"})
+    if (const char* v = std::getenv(k)) e[k] = v;
+  return e;
+}
+
 std::string git_revision() {
 #ifdef MENISCUS_SOURCE_DIR
   std::ifstream head(std::string(MENISCUS_SOURCE_DIR) + "/.git/HEAD");
@@ -229,6 +240,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
   const Index n = sim.store.size();
   spdlog::info("{}: {} particles, dim {}, scheme {}, kernel {}, h = {:g}, {} threads -> {}", sim.name, n, D,
                sim.scheme_name, sim.kernel_id, sim.h, threads, dir);
+  if (const std::string busy = busy_warning(machine_load(), threads); !busy.empty()) spdlog::warn("{}", busy);
 
   // Series header.
   std::ofstream series(dir + "/series.csv.tmp");
@@ -594,6 +606,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       {"checkpoint", fs::exists(ckpt) ? json(fs::absolute(ckpt).string()) : json(nullptr)},
       {"us_per_particle_step", sim.step > 0 ? 1e6 * loop_s / (static_cast<double>(n) * sim.step) : 0.0},
       {"threads", threads},
+      {"openmp_env", openmp_env()},
       {"status", status},
       {"unstable_reason", reason.empty() ? json(nullptr) : json(reason)},
       {"unstable_time", fail_t >= 0 ? json(fail_t) : json(nullptr)},
@@ -649,7 +662,9 @@ SceneSource load(const RunOptions& opt) {
 }  // namespace
 
 int run_scene(const RunOptions& opt) {
+  // Default: the cores this process may use (affinity, cgroup quota), not the host's, unless OMP_NUM_THREADS says.
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  else if (!std::getenv("OMP_NUM_THREADS")) omp_set_num_threads(usable_cores());
   SceneSource src = load(opt);
   return scene_dim(src) == 2 ? run_impl<2>(src, opt) : run_impl<3>(src, opt);
 }

@@ -257,3 +257,25 @@ TEST(MatrixCli, InterruptedMatrixExits130AndResumes) {
   m = read(d + "/out/matrix.json");
   for (auto& c : m["cells"]) EXPECT_EQ(c["status"], "completed") << c.dump();
 }
+
+// Oversubscribed OpenMP cells wait on each other's barriers (issue 37): jobs x threads never exceed the cores
+// the matrix may use, here one core by its affinity mask.
+TEST(MatrixCli, JobsNeverOversubscribeTheUsableCores) {
+  const std::string d = tmp("cores");
+  const std::string f = write(d + "/m.json", std::string("{") + kCommon + R"(, "threads_per_cell": 2,
+    "axes": {"kernel": ["quintic_spline", "wendland_c2"]}})");
+  const std::string log = d + "/log.txt";
+  const std::string cmd = "taskset -c 0 " + std::string(MENISCUS_BINARY) + " matrix " + f + " --out " + d +
+                          "/out --jobs 4 --no-charts > " + log + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(log);
+  const std::string out((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(out.find("threads_per_cell 2 is more than the 1 cores this process may use: each cell runs 1 threads"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("--jobs 4 x 1 thread a cell would oversubscribe the 1 core this process may use: 1 at once"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("2 cells (2 to run), 1 job x 1 thread on 1 core"), std::string::npos) << out;
+  // The cells ran with the thread count the plan line says.
+  json s = read(d + "/out/cells/c0000/summary.json");
+  EXPECT_EQ(s["threads"], 1) << s.dump();
+}

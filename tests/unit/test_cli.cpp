@@ -1,6 +1,8 @@
 // The `meniscus` command line: exit codes, messages, files, and refusal to overwrite.
 #include "test_helpers.hpp"
 
+#include <meniscus/machine.hpp>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -147,3 +149,54 @@ TEST(Cli, UnstableRunStopsWithExitCode3AndAReason) {
 }
 
 }  // namespace
+
+// The default thread count is the cores the process may use (its affinity mask here), not the host's;
+// OMP_NUM_THREADS and --threads still choose.
+TEST(Cli, DefaultThreadsAreTheCoresTheProcessMayUse) {
+  const std::string out = tmp("cores");
+  fs::remove_all(out);
+  const std::string bin = std::string(MENISCUS_BINARY);
+  const std::string cmd = "env -u OMP_NUM_THREADS taskset -c 0 " + bin + " run " + small_tg() + " --set output.vtk=false --out " +
+                          out + " > " + tmp("cores.log") + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(json::parse(std::ifstream(out + "/summary.json"))["threads"], 1);
+  EXPECT_GE(meniscus::usable_cores(), 1);
+}
+
+TEST(Cli, BusyMachineWarningSaysTheLoadAndWhatToDo) {
+  meniscus::MachineLoad load;
+  load.online = 2;
+  load.others = 1;
+  load.loadavg = 0.76;
+  EXPECT_EQ(meniscus::busy_warning(load, 2),
+            "machine busy: 1 other runnable task on 2 cores (1-minute load 0.76); 2 threads here will share cores with it: "
+            "use --threads 1 (or OMP_NUM_THREADS), or run when it finishes");
+  EXPECT_EQ(meniscus::busy_warning(load, 1), "");
+  load.others = 3;
+  EXPECT_EQ(meniscus::busy_warning(load, 1),
+            "machine busy: 3 other runnable tasks on 2 cores (1-minute load 0.76); 1 threads here will share cores with "
+            "them: use --threads 1 (or OMP_NUM_THREADS), or run when they finish");
+  const meniscus::MachineLoad now = meniscus::machine_load();
+  EXPECT_GE(now.online, 1);
+  EXPECT_GE(now.others, 0);
+}
+
+// libgomp's default barrier spin makes runs that share the cores wait on each other (issue 37): the command
+// line sets a short one unless the user chose a wait policy or spin count, and says which in summary.json.
+TEST(Cli, ShortOpenMpSpinUnlessTheUserChoseOne) {
+  const std::string bin = std::string(MENISCUS_BINARY);
+  auto env_of = [&](const std::string& env, const std::string& name) {
+    const std::string out = tmp(name);
+    fs::remove_all(out);
+    const std::string cmd = "env -u GOMP_SPINCOUNT -u OMP_WAIT_POLICY " + env + " " + bin + " run " + small_tg() +
+                            " --set output.vtk=false --out " + out + " > " + tmp(name + ".log") + " 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return json::parse(std::ifstream(out + "/summary.json"))["openmp_env"];
+  };
+  const json plain = env_of("", "spin_default");
+  EXPECT_EQ(plain.value("GOMP_SPINCOUNT", ""), "300") << plain.dump();
+  EXPECT_EQ(env_of("GOMP_SPINCOUNT=7", "spin_user").value("GOMP_SPINCOUNT", ""), "7");
+  const json active = env_of("OMP_WAIT_POLICY=active", "spin_active");
+  EXPECT_FALSE(active.contains("GOMP_SPINCOUNT")) << active.dump();
+  EXPECT_EQ(active.value("OMP_WAIT_POLICY", ""), "active");
+}
