@@ -11,6 +11,7 @@ cmake --build "$work/build" >/dev/null
 lib="$work/build/libtoy_plugin.so"
 listing=$("$bin" plugins --plugin "$lib")
 grep -q "^linear_damping" <<<"$listing"
+grep -q "^capped_csf_force" <<<"$listing"
 "$bin" run "$src/examples/toy_plugin/scene.json" --plugin "$lib" --out "$work/run" --no-progress
 err=$(sed -n 's/.*"decay_rate_rel_err": *\([-0-9.eE+]*\).*/\1/p' "$work/run/summary.json")
 echo "decay_rate_rel_err = $err"

@@ -8,7 +8,7 @@
 // eqs. 14-15, reproducing divergence eq. 20); the momentum-equation averages (density-weighted
 // inter-particle pressure, harmonic-mean viscosity) are [HA06]'s, used unchanged by [A10] (numbered
 // eqs. 6-8 in Adami, Hu & Adams, J. Comput. Phys. 241 (2013) 292).
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 #include "../equations/common.hpp"
 
 #include <Eigen/LU>

@@ -1,5 +1,5 @@
 // Colour function of the phases and its kernel-smoothed version.
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 
 namespace meniscus::st {
 namespace {

@@ -1,5 +1,5 @@
 // Continuum surface force (CSF): the surface tension as a body force concentrated at the interface.
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 
 namespace meniscus::st {
 namespace {

@@ -1,6 +1,6 @@
 // Interface curvature kappa = -div n_hat from the unit normals, in the three forms of the
 // reference doc (simple sum, difference, and Morris' corrected form over reliable normals).
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 
 namespace meniscus::st {
 namespace {

@@ -1,6 +1,6 @@
 // Interface normal n = grad c / [c] in the forms of the reference doc, and its reliability test,
 // unit normal and surface delta.
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 
 namespace meniscus::st {
 namespace {

@@ -1,6 +1,6 @@
 // Momentum-conserving surface tension: the divergence of the capillary stress tensor
 // S = delta_s (I - n_hat n_hat), with the optional shift S* = S - I max(delta_s).
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 
 namespace meniscus::st {
 namespace {

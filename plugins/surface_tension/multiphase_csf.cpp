@@ -18,7 +18,7 @@
 // every evaluation (so particle reordering needs nothing), and a scene without this equation
 // allocates none of them.
 #include "multiphase_csf.hpp"
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 
 #include <string>
 #include <vector>

@@ -5,7 +5,7 @@
 // in the balance of Neumann's triangle.
 //   [HA06] X. Y. Hu, N. A. Adams, A multi-phase SPH method for macroscopic and mesoscopic flows,
 //          J. Comput. Phys. 213 (2006) 844-861, sec. 2.3 (multi-phase interface stress).
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 
 #include <meniscus/error.hpp>
 

@@ -5,7 +5,7 @@
 // delta eq. 14, curvature eq. 15, force eqs. 7 and 9), with Morris' correction over reliable normals
 // (J. P. Morris, Int. J. Numer. Meth. Fluids 33 (2000) 333-353, eqs. 22-24 as cited by PySPH).
 // The pair volume 2/(psi_a + psi_b) = 2 V_a V_b/(V_a + V_b) uses V = 1/psi from number_density_volume.
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 
 namespace meniscus::st {
 namespace {

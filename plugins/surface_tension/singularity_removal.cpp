@@ -1,6 +1,6 @@
 // Surface tension without the delta-function singularity: F_s = sigma kappa grad c is split into
 // grad(sigma kappa c) (absorbed into a modified pressure) and the remainder -sigma c grad kappa.
-#include "st_common.hpp"
+#include <meniscus/surface_tension.hpp>
 
 namespace meniscus::st {
 namespace {

@@ -1,7 +1,8 @@
 #pragma once
-// Shared pieces of the surface-tension plugins: the neighbour volume weights (m_b/rho_b or the
-// number-density volume V_b), the surface-tension coefficient a particle feels, the colour jump
-// [c], and the capillary time-step limit.
+// Shared pieces of the surface-tension plugins, installed so that an out-of-tree variant uses the same
+// ones: the neighbour volume weights (m_b/rho_b or the number-density volume V_b), the curvature's
+// extension to the band's tails, the surface-tension coefficient a particle feels, the colour jump
+// [c], and the capillary time-step limit (examples/toy_plugin/capped_csf.cpp uses them).
 //
 // Conventions used by every plugin of this folder (see the reference doc, Kurapati 2017,
 // "Continuum Surface Force Method" and "Surface Tension"):
