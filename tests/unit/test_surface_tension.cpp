@@ -648,27 +648,43 @@ TEST(SurfaceTensionTimeStep, CapillaryLimitOfTheForceEquations) {
   }
   // The light phase sets the limit: rho0 = 0.001 outside.
   auto sim = load<2>("st_static_droplet.json", {"fluids.0.rho0=0.001"});
+  int checked = 0;
   for (auto& e : sim->equations) {
     if (e.id == "csf_force") {
       EXPECT_NEAR(e.eq->dt_limit(sim->context(e)), expected * std::sqrt(0.001), 1e-12);
+      ++checked;
     }
   }
+  EXPECT_EQ(checked, 1);
 }
 
 TEST(SurfaceTensionSchemes, DocumentedOverridePaths) {
-  // schemes/momentum_conserving.json documents --set scheme.stages.5.equations.0.shift_by_max_delta=true.
-  auto mc = load<2>("st_small_droplet.json", {"scheme=momentum_conserving", "scheme.stages.5.equations.0.shift_by_max_delta=true"});
-  bool shifted = false;
-  for (auto& e : mc->equations)
-    if (e.id == "tensor_surface_force") shifted = e.use.global_reads == std::vector<std::string>{"max_delta_s"};
-  EXPECT_TRUE(shifted);
+  // momentum_conserving shifts its tensor by default; README documents
+  // --set scheme.stages.forces.equations.tensor_surface_force.shift_by_max_delta=false for the plain one.
+  auto shifted = [](const auto& sim) {
+    int found = 0;
+    bool reads = false;
+    for (auto& e : sim->equations)
+      if (e.id == "tensor_surface_force") {
+        ++found;
+        reads = e.use.global_reads == std::vector<std::string>{"max_delta_s"};
+      }
+    EXPECT_EQ(found, 1);
+    return reads;
+  };
+  EXPECT_TRUE(shifted(load<2>("st_small_droplet.json", {"scheme=momentum_conserving"})));
+  EXPECT_FALSE(shifted(load<2>("st_small_droplet.json", {"scheme=momentum_conserving",
+                                                         "scheme.stages.forces.equations.tensor_surface_force.shift_by_max_delta=false"})));
   // schemes/csf.json documents --set scheme.stages.4.equations.0.h_factor=1.5 (the curvature).
   auto csf = load<2>("st_small_droplet.json", {"scheme.stages.4.equations.0.h_factor=1.5"});
+  int checked = 0;
   for (auto& e : csf->equations) {
     if (e.id == "interface_curvature") {
       EXPECT_DOUBLE_EQ(e.h, 1.5 * csf->h);
+      ++checked;
     }
   }
+  EXPECT_EQ(checked, 1);
 }
 
 TEST(SurfaceTensionSchemes, EverySchemeRunsIn3D) {
