@@ -244,6 +244,8 @@ def matrix_section(name, mdir, cmd):
     lines.append("")
     if name == "seed_interface":
         lines += seed_ranking(mdir, cells)
+    if name == "seed_interface_schemes":
+        lines += seed_schemes_ranking(mdir, cells)
     if name == "laplace_convergence":
         by = {}
         for c in cells:
@@ -385,6 +387,33 @@ def seed_ranking(mdir, cells):
     lines += [f"- {txt}: {'matches' if ok else 'does not match'}" for txt, ok in claims]
     n_ok = sum(ok for _, ok in claims)
     lines += ["", f"{n_ok} of {len(claims)} of the reference's pairwise claims hold on our runs.", ""]
+    return lines
+
+
+def seed_schemes_ranking(mdir, cells):
+    """The reference's two claims (1.5 dx above 1.0 dx, quintic above cubic) for every scheme and
+    regularisation of seed_interface_schemes, with seed_ranking's order of stability."""
+    def key(c):
+        on = ke_onset(os.path.join(mdir, c["dir"]))
+        return (c["status"] == "completed", on if on is not None else 1e9, -(c["metrics"].get("ke_rel_change_max") or 0))
+    groups = {}
+    for c in cells:
+        groups.setdefault((c["axes"].get("scheme"), c["axes"].get("regularisation")), {})[
+            (c["axes"].get("kernel"), c["axes"].get("smoothing"))] = key(c)
+    lines = ["The reference's ranking for each scheme (1.5 dx more stable than 1.0 dx for each kernel; quintic more "
+             "stable than cubic for each h; stability ordered as in seed_interface: completed, then the later departure "
+             "of KE from KE0 +- 1%, then the smaller max |KE/KE0 - 1|; a tie counts as no):", "",
+             "| scheme | regularisation | 1.5 dx > 1.0 dx (cubic, quintic) | quintic > cubic (1.0 dx, 1.5 dx) | claims that hold |",
+             "|---|---|---|---|---|"]
+    total = held = 0
+    for (sch, reg), g in groups.items():
+        hs = [g[(k, "1.5 dx")] > g[(k, "1.0 dx")] for k in ("cubic_spline", "quintic_spline") if (k, "1.5 dx") in g and (k, "1.0 dx") in g]
+        ks = [g[("quintic_spline", h)] > g[("cubic_spline", h)] for h in ("1.0 dx", "1.5 dx") if ("quintic_spline", h) in g and ("cubic_spline", h) in g]
+        yn = lambda v: ", ".join("yes" if x else "no" for x in v)
+        lines.append(f"| {sch} | {reg} | {yn(hs)} | {yn(ks)} | {sum(hs) + sum(ks)} of {len(hs) + len(ks)} |")
+        total += len(hs) + len(ks)
+        held += sum(hs) + sum(ks)
+    lines += ["", f"{held} of {total} of the reference's pairwise claims hold over the schemes and regularisations.", ""]
     return lines
 
 
