@@ -81,7 +81,7 @@ rev = subprocess.run(["git", "-C", sys.argv[5], "rev-parse", "--short=12", "HEAD
 json.dump({"command": ("bash bench/contention.sh " + sys.argv[4]).strip(), "threads": int(sys.argv[1]),
            "date": time.strftime("%Y-%m-%d %H:%M"), "git_revision": rev, "steps": int(sys.argv[6]),
            "busy_warned": int(sys.argv[2]), "env": {k: os.environ[k] for k in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT", "OMP_NUM_THREADS") if k in os.environ},
-           "cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(), "rows": out,
+           "cpu": next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine()), "cores": os.cpu_count(), "rows": out,
            "median_concurrent_slowdown": med("concurrent_slowdown"), "median_busy_slowdown": med("busy_slowdown"),
            "median_us_alone": med("us_alone")}, open(sys.argv[3], "w"), indent=1)
 ' "$threads" "$busy_warned" "$OUT" "$ARGS" "$ROOT" "$STEPS"

@@ -263,7 +263,7 @@ def matrix_section(name, mdir, cmd):
         lines += regularisation_table(cells)
     if name == "static_long":
         lines += verdicts(cells, [("stable to t_end", lambda c, m: c["status"] == "completed"),
-                                  ("|dp_rel_err| <= 1%", lambda c, m: abs(m.get("dp_rel_err", 1)) <= 0.01),
+                                  ("\\|dp_rel_err\\| <= 1%", lambda c, m: abs(m.get("dp_rel_err", 1)) <= 0.01),
                                   ("spurious_ca_max_late <= 1e-3", lambda c, m: m.get("spurious_ca_max_late", 1) <= 1e-3)])
     if name == "oscillation":
         lines += verdicts(cells, [("period within 3% of period_viscous",
@@ -275,7 +275,10 @@ def matrix_section(name, mdir, cmd):
         lines += verdicts(judged, [("completed", lambda c, m: c["status"] == "completed"),
                                    ("circularity <= 0.5%", lambda c, m: c["status"] == "completed" and (m.get("circularity") or 1) <= 0.005),
                                    ("largest_void <= 0.9", lambda c, m: c["status"] == "completed" and (m.get("largest_void") or 9) <= 0.9)])
-        cubic = [c for c in cells if c["axes"].get("kernel") == "cubic_spline" and c["status"] != "completed"]
+        cubic = [c for c in cells if c["axes"].get("kernel") == "cubic_spline" and c["status"] not in ("completed", "pending", "interrupted")]
+        unrun = [c for c in cells if c["status"] in ("pending", "interrupted")]
+        if unrun:
+            lines += [f"{len(unrun)} of {len(cells)} cells were not run to the end ({unrun[0]['id']} to {unrun[-1]['id']}, pending or interrupted).", ""]
         if cubic:
             lines += ["The cubic spline's failures and their reasons:", ""]
             for c in cubic:
@@ -499,6 +502,8 @@ def main():
                 subprocess.run([BIN, "matrix", f"matrices/{name}.json", "--out", os.path.relpath(mdir, ROOT), "--force",
                                 "--no-progress"], cwd=ROOT, capture_output=True, text=True)
             cmd = f"build/bin/meniscus matrix matrices/{name}.json --out {os.path.relpath(mdir, ROOT) if not a.matrices_from else mdir}"
+            if os.path.exists(os.path.join(mdir, "command.txt")):  # a folder made another way says how
+                cmd = open(os.path.join(mdir, "command.txt")).read().strip()
             if os.path.exists(os.path.join(mdir, "matrix.json")):
                 lines += matrix_section(name, mdir, cmd)
                 fresh.append("matrix " + name)
