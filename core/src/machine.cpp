@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <thread>
 
 namespace meniscus {
@@ -48,15 +47,17 @@ int usable_cores() {
   return std::max(1, n);
 }
 
-MachineLoad machine_load() {
+MachineLoad machine_load(int threads) {
   MachineLoad l;
   l.online = static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
   // procs_running counts this (single-threaded, still starting) process too; the least of a few samples
-  // ignores a shell or a compiler that runs for a moment.
+  // ignores a shell or a compiler that runs for a moment. A sample that already leaves `threads` idle cores
+  // decides (the least can only be smaller), so an idle machine costs one read and no wait.
   int least = -1;
   for (int k = 0; k < 4; ++k) {
     const int r = procs_running();
     if (r >= 0) least = least < 0 ? r : std::min(least, r);
+    if (least >= 0 && threads <= l.online - std::max(0, least - 1)) break;
     if (k < 3) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   l.others = std::max(0, least - 1);

@@ -240,7 +240,7 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
   const Index n = sim.store.size();
   spdlog::info("{}: {} particles, dim {}, scheme {}, kernel {}, h = {:g}, {} threads -> {}", sim.name, n, D,
                sim.scheme_name, sim.kernel_id, sim.h, threads, dir);
-  if (const std::string busy = busy_warning(machine_load(), threads); !busy.empty()) spdlog::warn("{}", busy);
+  if (const std::string busy = busy_warning(machine_load(threads), threads); !busy.empty()) spdlog::warn("{}", busy);
 
   // Series header.
   std::ofstream series(dir + "/series.csv.tmp");

@@ -173,7 +173,7 @@ TEST(Cli, BusyMachineWarningSaysTheLoadAndWhatToDo) {
   EXPECT_EQ(meniscus::busy_warning(load, 1),
             "machine busy: 3 other runnable tasks on 2 cores (1-minute load 0.76); 1 threads here will share cores with "
             "them: use --threads 1 (or OMP_NUM_THREADS), or run when they finish");
-  const meniscus::MachineLoad now = meniscus::machine_load();
+  const meniscus::MachineLoad now = meniscus::machine_load(1);
   EXPECT_GE(now.online, 1);
   EXPECT_GE(now.others, 0);
 }

@@ -13,7 +13,8 @@ struct MachineLoad {
   int others = 0;       // runnable tasks of other processes now (/proc/stat procs_running, least of a few samples)
   double loadavg = 0;   // 1-minute load average
 };
-MachineLoad machine_load();
+// Samples until one leaves `threads` cores idle (then busy_warning says nothing) or four have been taken.
+MachineLoad machine_load(int threads);
 
 // One line for a run that asks for `threads` threads on a machine already running `load.others` tasks,
 // or "" when they fit on the idle cores.
