@@ -362,12 +362,17 @@ def regularisation_table(cells):
     return lines
 
 
+def stability_key(mdir, c):
+    """Order of stability of an interface-stability cell: completed, then the later departure of KE from
+    KE0 +- 1%, then the smaller max |KE/KE0 - 1|."""
+    on = ke_onset(os.path.join(mdir, c["dir"]))
+    return (c["status"] == "completed", on if on is not None else 1e9, -(c["metrics"].get("ke_rel_change_max") or 0))
+
+
 def seed_ranking(mdir, cells):
     """The reference's claims on the interface-stability study, checked on our cells: a cell is more
     stable when it stays completed, its kinetic energy leaves KE0 +- 1% later, and it grows less."""
-    def key(c):
-        on = ke_onset(os.path.join(mdir, c["dir"]))
-        return (c["status"] == "completed", on if on is not None else 1e9, -(c["metrics"].get("ke_rel_change_max") or 0))
+    key = lambda c: stability_key(mdir, c)
     lines = ["Stability ranking (status, then the time the kinetic energy leaves KE0 +- 1%, then max |KE/KE0 - 1|):", "",
              "| kernel | h | status | KE leaves +-1% at t = | max \\|KE/KE0 - 1\\| | mixing_fraction |", "|---|---|---|---|---|---|"]
     for c in sorted(cells, key=key, reverse=True):
@@ -396,9 +401,7 @@ def seed_ranking(mdir, cells):
 def seed_schemes_ranking(mdir, cells):
     """The reference's two claims (1.5 dx above 1.0 dx, quintic above cubic) for every scheme and
     regularisation of seed_interface_schemes, with seed_ranking's order of stability."""
-    def key(c):
-        on = ke_onset(os.path.join(mdir, c["dir"]))
-        return (c["status"] == "completed", on if on is not None else 1e9, -(c["metrics"].get("ke_rel_change_max") or 0))
+    key = lambda c: stability_key(mdir, c)
     groups = {}
     for c in cells:
         groups.setdefault((c["axes"].get("scheme"), c["axes"].get("regularisation")), {})[
