@@ -94,7 +94,7 @@ void print_plugins() {
 
 // libgomp reads its barrier spin count once, when it loads, before main. Its default (300000 spins) holds a
 // core long enough that two runs sharing the cores wait on each other's spinning threads and slow many-fold;
-// 300 spins costs a lone run about 1.5% (docs/performance.md, bench/contention.sh). So unless the user chose a
+// 300 spins cost a lone run 1.5-5% in two measurements (docs/performance.md, bench/contention.sh). Unless the user chose a
 // wait policy or spin count, the process sets one and starts itself again.
 static void short_openmp_spin(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
