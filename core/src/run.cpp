@@ -18,6 +18,8 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <map>
+#include <memory>
 
 namespace fs = std::filesystem;
 
@@ -205,15 +207,10 @@ void prepare_out_dir(const std::string& dir, bool force, const std::string& keep
   fs::create_directories(dir);
 }
 
-template <int D>
-int run_impl(const SceneSource& src, const RunOptions& opt) {
-  const auto t_build = std::chrono::steady_clock::now();
-  auto sim_ptr = build_simulation<D>(src);
-  auto& sim = *sim_ptr;
-  const Health health = read_health(src.scene.value("health", json::object()), src.scene_file);
-  sim.resolved["health"] = validate_params(health_keys(), src.scene.value("health", json::object()), src.scene_file, "/health").values();
+// The output section of a scene: how often to write, and what.
+const std::vector<ParamSpec>& output_keys() {
   using T = ParamType;
-  static const std::vector<ParamSpec> out_keys = {
+  static const std::vector<ParamSpec> keys = {
       P("every", T::Number, "simulated time between outputs (0: tf/20)").unit("s").min(0).def(0.0),
       P("vtk", T::Boolean, "write ParaView .vtu snapshots and a .pvd collection").def(true),
       P("metrics_every", T::Number,
@@ -221,64 +218,126 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
         "period L_max/c_sound, so that a WCSPH pressure ringing at that period is averaged, not aliased")
           .unit("s").min(0).def(0.0),
   };
-  Params outp = validate_params(out_keys, src.scene.value("output", json::object()), src.scene_file, "/output");
-  sim.resolved["output"] = outp.values();
-  const double out_every = outp.num("every") > 0 ? outp.num("every") : sim.tf / 20;
-  const bool vtk = outp.flag("vtk");
+  return keys;
+}
 
-  // Refused before anything is written rather than at the first step (a simulation built only
-  // to be evaluated, as in the tests, needs no time step).
-  if (sim.dt_auto && !std::isfinite(sim.stable_dt()))
-    throw InputError(src.scene_file, "/time/dt",
-                     "a fixed time.dt, or a scheme with an equation that limits the time step (pressure, viscosity, surface tension, body force)",
-                     fmt::format("\"auto\" with no limiting equation in scheme '{}'", sim.scheme_name));
-  const std::string dir = opt.out.empty() ? "runs/" + sim.name : opt.out;
-  prepare_out_dir(dir, opt.force, opt.restart);  // only after validation: a refused run writes nothing
-  write_file_atomic(dir + "/resolved_scene.json", sim.resolved.dump(2) + "\n");
-
-  const int threads = omp_get_max_threads();
-  const Index n = sim.store.size();
-  spdlog::info("{}: {} particles, dim {}, scheme {}, kernel {}, h = {:g}, {} threads -> {}", sim.name, n, D,
-               sim.scheme_name, sim.kernel_id, sim.h, threads, dir);
-  if (const std::string busy = busy_warning(machine_load(threads), threads); !busy.empty()) spdlog::warn("{}", busy);
-
-  // Series header.
-  std::ofstream series(dir + "/series.csv.tmp");
-  std::vector<std::string> metric_names;
-  for (auto& m : sim.metrics)
-    for (auto& nm : m.metric->names()) metric_names.push_back(nm);
-  series << "step,t,dt,ke,max_speed";
-  const char* axes = "xyz";
-  for (int k = 0; k < D; ++k) series << ",momentum_" << axes[k];
-  series << ",mass";
-  // A metric value named like a column already there (laplace_pressure's max_speed) is the same
-  // number: one column of that name.
-  std::vector<std::string> columns = {"step", "t", "dt", "ke", "max_speed", "mass", "momentum_x", "momentum_y", "momentum_z"};
-  std::vector<char> metric_column;
-  for (auto& nm : metric_names) {
-    const bool fresh = std::find(columns.begin(), columns.end(), nm) == columns.end();
-    metric_column.push_back(fresh);
-    if (fresh) {
-      columns.push_back(nm);
-      series << "," << nm;
-    }
+// One run of a scene: set-up, the step loop with its outputs and health checks, and the summary.
+// The files of the output folder are written only after the scene has been validated.
+template <int D>
+class Runner {
+ public:
+  Runner(const SceneSource& src, const RunOptions& opt)
+      : opt_(opt), t_build_(std::chrono::steady_clock::now()), sim_ptr_(build_simulation<D>(src)), sim(*sim_ptr_),
+        health_(read_health(src.scene.value("health", json::object()), src.scene_file)) {
+    sim.resolved["health"] = validate_params(health_keys(), src.scene.value("health", json::object()), src.scene_file, "/health").values();
+    Params outp = validate_params(output_keys(), src.scene.value("output", json::object()), src.scene_file, "/output");
+    sim.resolved["output"] = outp.values();
+    out_every_ = outp.num("every") > 0 ? outp.num("every") : sim.tf / 20;
+    vtk_ = outp.flag("vtk");
+    metrics_every_ = outp.num("metrics_every");  // 0: set by step_loop, once the equations have set c_sound
+    // Refused before anything is written rather than at the first step (a simulation built only
+    // to be evaluated, as in the tests, needs no time step).
+    if (sim.dt_auto && !std::isfinite(sim.stable_dt()))
+      throw InputError(src.scene_file, "/time/dt",
+                       "a fixed time.dt, or a scheme with an equation that limits the time step (pressure, viscosity, surface tension, body force)",
+                       fmt::format("\"auto\" with no limiting equation in scheme '{}'", sim.scheme_name));
+    dir_ = opt.out.empty() ? "runs/" + sim.name : opt.out;
+    prepare_out_dir(dir_, opt.force, opt.restart);  // only after validation: a refused run writes nothing
+    write_file_atomic(dir_ + "/resolved_scene.json", sim.resolved.dump(2) + "\n");
+    ckpt_ = dir_ + "/checkpoint.bin";
+    vtks_ = std::make_unique<VtkSeries>(dir_);
   }
-  series << "\n";
 
-  // Metrics are sampled at a cadence of their own (metrics.csv); series.csv repeats the latest sample
-  // at each output.
-  std::ofstream mcsv(dir + "/metrics.csv.tmp");
-  mcsv << "step,t";
-  for (auto& nm : metric_names) mcsv << "," << nm;
-  mcsv << "\n";
-  bool metrics_need_neighbours = false;
-  for (auto& m : sim.metrics) metrics_need_neighbours = metrics_need_neighbours || m.metric->uses_neighbours();
-  long sampled_step = -1;
-  std::vector<double> vals;
-  auto sample_metrics = [&] {
-    if (sampled_step == sim.step) return;
-    sampled_step = sim.step;
-    if (metrics_need_neighbours) {
+  int run() {
+    threads_ = omp_get_max_threads();
+    spdlog::info("{}: {} particles, dim {}, scheme {}, kernel {}, h = {:g}, {} threads -> {}", sim.name, sim.store.size(), D,
+                 sim.scheme_name, sim.kernel_id, sim.h, threads_, dir_);
+    if (const std::string busy = busy_warning(machine_load(threads_), threads_); !busy.empty()) spdlog::warn("{}", busy);
+    open_tables();
+    t_start_ = std::chrono::steady_clock::now();
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    start();
+    step_loop();
+    finish();
+    const json summary = write_summary();
+    if (opt_.verdict) print_verdict(summary);
+    if (status_ == "unstable") return 3;
+    return exit_code_;
+  }
+
+ private:
+  const RunOptions& opt_;
+  const std::chrono::steady_clock::time_point t_build_;
+  std::unique_ptr<Simulation<D>> sim_ptr_;
+  Simulation<D>& sim;
+  const Health health_;
+  double out_every_ = 0, metrics_every_ = 0;
+  bool vtk_ = true;
+  std::string dir_, ckpt_;
+  int threads_ = 1;
+
+  std::ofstream series_, mcsv_;
+  std::vector<std::string> metric_names_;
+  std::vector<char> metric_column_;  // whether metric value k has a column of its own in series.csv
+  bool metrics_need_neighbours_ = false;
+  long sampled_step_ = -1;
+  std::vector<double> vals_;  // the latest metric sample
+  std::unique_ptr<VtkSeries> vtks_;
+
+  std::chrono::steady_clock::time_point t_start_, loop_start_;
+  std::map<std::string, double> setup_timers_;
+  std::string status_ = "completed", reason_;
+  double fail_t_ = -1;
+  long fail_step_ = -1;
+  int exit_code_ = 0;
+  Trip trip_;
+  double ke_ref_ = 0, mixed0_ = -1;  // mixed0: fraction of mixed particles at the start
+  std::string healthy_;              // the last healthy state, as a checkpoint (written if the run goes unstable)
+  double healthy_t_ = 0, checkpoint_t_ = -1;
+  std::string offenders_file_;
+  double loop_s_ = 0, drain_s_ = 0, wall_ = 0;
+  // The steps' own time beside output (see OverlapMeter): the t = 0 output's write overlaps the first.
+  OverlapMeter overlap_;
+  // Momentum drift: max over outputs of |P(t) - P(0)| relative to the largest sum of m|v| seen.
+  bool have_p0_ = false;
+  Vec<D> p0_ = Vec<D>::Zero();
+  double p_scale_ = 0, p_drift_ = 0;
+
+  // The headers of series.csv (totals, then metric values) and metrics.csv (every metric sample).
+  void open_tables() {
+    series_.open(dir_ + "/series.csv.tmp");
+    for (auto& m : sim.metrics)
+      for (auto& nm : m.metric->names()) metric_names_.push_back(nm);
+    series_ << "step,t,dt,ke,max_speed";
+    const char* axes = "xyz";
+    for (int k = 0; k < D; ++k) series_ << ",momentum_" << axes[k];
+    series_ << ",mass";
+    // A metric value named like a column already there (laplace_pressure's max_speed) is the same
+    // number: one column of that name.
+    std::vector<std::string> columns = {"step", "t", "dt", "ke", "max_speed", "mass", "momentum_x", "momentum_y", "momentum_z"};
+    for (auto& nm : metric_names_) {
+      const bool fresh = std::find(columns.begin(), columns.end(), nm) == columns.end();
+      metric_column_.push_back(fresh);
+      if (fresh) {
+        columns.push_back(nm);
+        series_ << "," << nm;
+      }
+    }
+    series_ << "\n";
+    // Metrics are sampled at a cadence of their own (metrics.csv); series.csv repeats the latest sample
+    // at each output.
+    mcsv_.open(dir_ + "/metrics.csv.tmp");
+    mcsv_ << "step,t";
+    for (auto& nm : metric_names_) mcsv_ << "," << nm;
+    mcsv_ << "\n";
+    for (auto& m : sim.metrics) metrics_need_neighbours_ = metrics_need_neighbours_ || m.metric->uses_neighbours();
+  }
+
+  void sample_metrics() {
+    if (sampled_step_ == sim.step) return;
+    sampled_step_ = sim.step;
+    if (metrics_need_neighbours_) {
       // The metrics' neighbour refresh is output work, timed by "output" alone: summary.json's
       // neighbours and kernel timers then hold only what the steps spend, nested in "step".
       const double neighbours_s = sim.timers["neighbours"], kernel_s = sim.timers["kernel"];
@@ -287,52 +346,41 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       sim.timers["kernel"] = kernel_s;
     }
     auto mc = sim.metric_context();
-    vals.clear();
+    vals_.clear();
     for (auto& m : sim.metrics) {
       m.metric->sample(mc);
-      for (double v : m.metric->values()) vals.push_back(v);
+      for (double v : m.metric->values()) vals_.push_back(v);
     }
-    if (vals.empty()) return;
-    mcsv << fmt::format("{},{:.10g}", sim.step, sim.t);
-    for (double v : vals) mcsv << fmt::format(",{:.10g}", v);
-    mcsv << "\n";
-  };
+    if (vals_.empty()) return;
+    mcsv_ << fmt::format("{},{:.10g}", sim.step, sim.t);
+    for (double v : vals_) mcsv_ << fmt::format(",{:.10g}", v);
+    mcsv_ << "\n";
+  }
 
-  VtkSeries vtks(dir);
-  auto t_start = std::chrono::steady_clock::now();
-  std::string status = "completed", reason;
-  double fail_t = -1;
-  long fail_step = -1;
-  double ke_ref = health.ke_reference;
-
-  // Momentum drift: max over outputs of |P(t) - P(0)| relative to the largest sum of m|v| seen.
-  bool have_p0 = false;
-  Vec<D> p0 = Vec<D>::Zero();
-  double p_scale = 0, p_drift = 0;
-  auto output = [&](const Totals<D>& tot) {
+  void output(const Totals<D>& tot) {
     ScopedTimer tm(sim.timers["output"]);
     {
       const Vec<D>* v = sim.store.vector("v");
       const double* m = sim.store.scalar("m");
       double sc = 0;
       for (Index i = 0; i < sim.store.size(); ++i) sc += m[i] * v[i].norm();
-      p_scale = std::max(p_scale, sc);
-      if (!have_p0) { p0 = tot.momentum; have_p0 = true; }
-      p_drift = std::max(p_drift, (tot.momentum - p0).norm());
+      p_scale_ = std::max(p_scale_, sc);
+      if (!have_p0_) { p0_ = tot.momentum; have_p0_ = true; }
+      p_drift_ = std::max(p_drift_, (tot.momentum - p0_).norm());
     }
     sample_metrics();
-    series << fmt::format("{},{:.10g},{:.6g},{:.10g},{:.10g}", sim.step, sim.t, sim.dt, tot.ke, tot.max_speed);
-    for (int k = 0; k < D; ++k) series << fmt::format(",{:.10g}", tot.momentum[k]);
-    series << fmt::format(",{:.14g}", tot.mass);
-    for (std::size_t k = 0; k < vals.size(); ++k)
-      if (k < metric_column.size() && metric_column[k]) series << fmt::format(",{:.10g}", vals[k]);
-    series << "\n";
-    series.flush();
-    if (vtk) vtks.write(take_snapshot(sim.store), sim.t);
-  };
+    series_ << fmt::format("{},{:.10g},{:.6g},{:.10g},{:.10g}", sim.step, sim.t, sim.dt, tot.ke, tot.max_speed);
+    for (int k = 0; k < D; ++k) series_ << fmt::format(",{:.10g}", tot.momentum[k]);
+    series_ << fmt::format(",{:.14g}", tot.mass);
+    for (std::size_t k = 0; k < vals_.size(); ++k)
+      if (k < metric_column_.size() && metric_column_[k]) series_ << fmt::format(",{:.10g}", vals_[k]);
+    series_ << "\n";
+    series_.flush();
+    if (vtk_) vtks_->write(take_snapshot(sim.store), sim.t);
+  }
 
-  double mixed0 = -1;  // fraction of mixed particles at the start
-  auto check = [&](const Totals<D>& tot) -> Trip {
+  // The health checks in order; the first that trips names the criterion and its particles.
+  Trip check(const Totals<D>& tot) {
     Trip tr;
     const Index np = sim.store.size();
     const Vec<D>* v = sim.store.vector("v");
@@ -346,19 +394,19 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
                               tr.offenders.size(), tot.worst);
       return tr;
     }
-    if (health.max_speed_over_c > 0) {
+    if (health_.max_speed_over_c > 0) {
       auto it = sim.globals.find("c_sound");
-      const double lim = it != sim.globals.end() ? health.max_speed_over_c * it->second : kInf;
+      const double lim = it != sim.globals.end() ? health_.max_speed_over_c * it->second : kInf;
       if (tot.max_speed > lim) {
         for (Index i = 0; i < np; ++i)
           if (v[i].norm() > lim) tr.offenders.push_back(i);
         tr.criterion = "speed_above_sound";
         tr.reason = fmt::format("speed_above_sound: {} particles faster than {:g} x c = {:.4g}; particle {} moves at {:.4g}",
-                                tr.offenders.size(), health.max_speed_over_c, lim, tot.worst, tot.max_speed);
+                                tr.offenders.size(), health_.max_speed_over_c, lim, tot.worst, tot.max_speed);
         return tr;
       }
     }
-    if (health.ke_growth > 0 && ke_ref > 0 && tot.ke > health.ke_growth * ke_ref) {
+    if (health_.ke_growth > 0 && ke_ref_ > 0 && tot.ke > health_.ke_growth * ke_ref_) {
       // The fastest particles carry the growth: those above half the maximum speed (at most 1000).
       std::vector<std::pair<double, Index>> fast;
       for (Index i = 0; i < np; ++i)
@@ -366,44 +414,47 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       std::sort(fast.begin(), fast.end());
       for (std::size_t k = 0; k < fast.size() && k < 1000; ++k) tr.offenders.push_back(fast[k].second);
       tr.criterion = "ke_growth";
-      tr.reason = fmt::format("ke_growth: kinetic energy {:.4g} exceeds {:g} x its reference {:.4g}", tot.ke, health.ke_growth, ke_ref);
+      tr.reason = fmt::format("ke_growth: kinetic energy {:.4g} exceeds {:g} x its reference {:.4g}", tot.ke, health_.ke_growth, ke_ref_);
       return tr;
     }
-    if (health.min_distance_over_dx > 0) {
-      const double lim = health.min_distance_over_dx * sim.dx;
-      double rmin = kInf;
-      for (Index i = 0; i < sim.nl.particles(); ++i)
-        for (Index k = sim.nl.offsets[i]; k < sim.nl.ends[i]; ++k)
-          if (sim.nl.j[k] != i) {
-            rmin = std::min(rmin, sim.nl.r[k]);
-            if (sim.nl.r[k] < lim && sim.nl.j[k] > i) { tr.offenders.push_back(i); tr.offenders.push_back(sim.nl.j[k]); }
-          }
-      if (rmin < lim) {
-        tr.criterion = "clumping";
-        tr.reason = fmt::format("clumping: {} pairs closer than {:g} dx; the closest are {:.3g} dx apart", tr.offenders.size() / 2,
-                                health.min_distance_over_dx, rmin / sim.dx);
-        return tr;
-      }
-      tr.offenders.clear();
-    }
-    if (health.mixing_fraction > 0 && sim.phases.size() > 1) {
-      auto mixed = mixed_particles(sim, health.mixing_share);
+    if (health_.min_distance_over_dx > 0 && check_clumping(tr)) return tr;
+    if (health_.mixing_fraction > 0 && sim.phases.size() > 1) {
+      auto mixed = mixed_particles(sim, health_.mixing_share);
       const double frac = static_cast<double>(mixed.size()) / std::max<Index>(1, np);
-      if (mixed0 < 0) mixed0 = frac;
-      if (frac - mixed0 > health.mixing_fraction) {
+      if (mixed0_ < 0) mixed0_ = frac;
+      if (frac - mixed0_ > health_.mixing_fraction) {
         tr.offenders = std::move(mixed);
         tr.criterion = "mixing";
         tr.reason = fmt::format("mixing: {:.3g}% of the particles sit inside another fluid (more than {:g}% of their neighbours "
                                 "of another phase), up from {:.3g}% at the start, more than the allowed {:g}%",
-                                100 * frac, 100 * health.mixing_share, 100 * mixed0, 100 * health.mixing_fraction);
+                                100 * frac, 100 * health_.mixing_share, 100 * mixed0_, 100 * health_.mixing_fraction);
         return tr;
       }
     }
     return tr;
-  };
+  }
+
+  bool check_clumping(Trip& tr) const {
+    const double lim = health_.min_distance_over_dx * sim.dx;
+    double rmin = kInf;
+    for (Index i = 0; i < sim.nl.particles(); ++i)
+      for (Index k = sim.nl.offsets[i]; k < sim.nl.ends[i]; ++k)
+        if (sim.nl.j[k] != i) {
+          rmin = std::min(rmin, sim.nl.r[k]);
+          if (sim.nl.r[k] < lim && sim.nl.j[k] > i) { tr.offenders.push_back(i); tr.offenders.push_back(sim.nl.j[k]); }
+        }
+    if (rmin < lim) {
+      tr.criterion = "clumping";
+      tr.reason = fmt::format("clumping: {} pairs closer than {:g} dx; the closest are {:.3g} dx apart", tr.offenders.size() / 2,
+                              health_.min_distance_over_dx, rmin / sim.dx);
+      return true;
+    }
+    tr.offenders.clear();
+    return false;
+  }
 
   // The offending particles and their neighbours, with a field `offender` (1 tripped the check, 0 neighbour).
-  auto dump_offenders = [&](const Trip& tr) -> std::string {
+  std::string dump_offenders(const Trip& tr) {
     if (tr.offenders.empty()) return "";
     std::vector<char> mark(sim.store.size(), 0);
     for (Index i : tr.offenders) mark[i] = 2;
@@ -419,216 +470,244 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
     auto* o = reinterpret_cast<std::int32_t*>(a.bytes.data());
     for (std::size_t k = 0; k < subset.size(); ++k) o[k] = mark[subset[k]] == 2;
     snap.arrays.push_back(std::move(a));
-    const std::string path = dir + "/unstable_particles.vtu";
+    const std::string path = dir_ + "/unstable_particles.vtu";
     write_vtu(path, snap);
     return path;
+  }
+
+  bool tripped(const Trip& tr) {
+    if (!tr.tripped()) return false;
+    status_ = "unstable";
+    reason_ = tr.reason;
+    fail_t_ = sim.t;
+    fail_step_ = sim.step;
+    return true;
+  }
+
+  // The initial state: from the restart's checkpoint or evaluated, checked, and written at t = 0.
+  void start() {
+    if (!opt_.restart.empty()) {
+      read_checkpoint(opt_.restart, sim);  // rates of the last evaluation come with the fields
+    } else {
+      sim.evaluate();
+      sim.integrator->init(sim);
+    }
+    const Totals<D> tot = totals(sim);
+    ke_ref_ = health_.ke_reference == 0 ? tot.ke : health_.ke_reference;
+    trip_ = check(tot);
+    if (trip_.tripped()) {
+      status_ = "unstable";
+      reason_ = trip_.reason;
+      fail_t_ = 0;
+      fail_step_ = 0;
+      return;
+    }
+    output(tot);
+    healthy_ = checkpoint_bytes(sim);
+    healthy_t_ = sim.t;
+  }
+
+  void step_loop() {
+    const double eps_t = 1e-12 * std::max(1.0, sim.tf);
+    double next_ckpt = opt_.checkpoint_every > 0 ? sim.t + opt_.checkpoint_every : kInf;
+    double next_out = out_every_;
+    while (next_out <= sim.t + eps_t) next_out += out_every_;
+    if (!(metrics_every_ > 0)) {
+      const auto it = sim.globals.find("c_sound");
+      const double L = sim.domain.length().maxCoeff();
+      metrics_every_ = it != sim.globals.end() && it->second > 0 ? std::min(out_every_, L / (20 * it->second)) : out_every_;
+    }
+    double next_sample = sim.t + metrics_every_;
+    // timings_s covers the step loop, the span of loop_s: the set-up (first neighbour build, first
+    // touch of the pair arrays, the initial evaluation and output) is reported apart, as it is not
+    // a cost per step (at 1e6 particles it was 9 of the 20 s a 100-step run spent in neighbours).
+    setup_timers_ = sim.timers;
+    loop_start_ = std::chrono::steady_clock::now();
+    Progress progress(opt_.progress, sim.t, sim.tf, loop_start_);
+    constexpr long kOutputTail = 2;  // steps after an output counted as overlapped (its caches' wake)
+    long since_output = 0;
+    while (status_ == "completed" && sim.t < sim.tf - eps_t && (sim.max_steps == 0 || sim.step < sim.max_steps)) {
+      if (sim.reorder_every > 0 && sim.step % sim.reorder_every == 0) sim.reorder_if_disordered();
+      const auto step_start = std::chrono::steady_clock::now();
+      const bool writing = vtks_->busy();
+      sim.dt = sim.next_dt();
+      {
+        ScopedTimer tm(sim.timers["step"]);
+        sim.integrator->step(sim, sim.dt);
+      }
+      sim.t += sim.dt;
+      ++sim.step;
+      const Totals<D> tot = totals(sim);
+      trip_ = check(tot);
+      if (tripped(trip_)) break;
+      overlap_.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count(),
+                   writing || since_output < kOutputTail || vtks_->busy());
+      ++since_output;
+      if (!sim.metrics.empty() && sim.t >= next_sample - eps_t) {
+        {
+          ScopedTimer tm(sim.timers["output"]);
+          sample_metrics();
+        }
+        while (next_sample <= sim.t + eps_t) next_sample += metrics_every_;
+      }
+      if (sim.t >= next_out - eps_t || sim.t >= sim.tf - eps_t) {
+        output(tot);
+        since_output = 0;
+        while (next_out <= sim.t + eps_t) next_out += out_every_;
+        ScopedTimer tm(sim.timers["output"]);
+        healthy_ = checkpoint_bytes(sim);
+        healthy_t_ = sim.t;
+      }
+      if (sim.t >= next_ckpt - eps_t || (opt_.checkpoint_every > 0 && sim.t >= sim.tf - eps_t)) {
+        write_checkpoint(ckpt_, sim);
+        while (next_ckpt <= sim.t + eps_t) next_ckpt += opt_.checkpoint_every;
+      }
+      if (g_signal) {
+        status_ = "interrupted";
+        reason_ = g_signal == SIGINT ? "SIGINT" : "SIGTERM";
+        exit_code_ = g_signal == SIGINT ? 130 : 143;
+        write_checkpoint(ckpt_, sim);
+        break;
+      }
+      progress.update(sim.step, sim.t, sim.dt, eps_t);
+    }
+    progress.clear();
+  }
+
+  // The progress line on a terminal, or a log line at every tenth of the simulated time otherwise
+  // (a log file, a batch job).
+  class Progress {
+   public:
+    using clock = std::chrono::steady_clock;
+    Progress(bool on, double t, double tf, clock::time_point start)
+        : on_(on), tty_(on && isatty(STDERR_FILENO)), tf_(tf), next_log_(t + 0.1 * tf), start_(start), last_(start) {}
+    void update(long step, double t, double dt, double eps_t) {
+      const auto now = clock::now();
+      const double el = std::chrono::duration<double>(now - start_).count();
+      if (on_ && !tty_ && t >= next_log_ - eps_t) {
+        spdlog::info("step {} t = {:.5g} ({:.0f}%) dt = {:.3g}, {:.1f} steps/s, ETA {:.0f} s", step, t, 100 * t / tf_, dt,
+                     step / std::max(el, 1e-9), t > 0 ? el * (tf_ - t) / t : 0.0);
+        while (next_log_ <= t + eps_t) next_log_ += 0.1 * tf_;
+      }
+      if (tty_ && now - last_ > std::chrono::milliseconds(500)) {
+        last_ = now;
+        fmt::print(stderr, "\rstep {:>7}  t = {:<10.5g} dt = {:<10.3g} {:>8.1f} steps/s  ETA {:>6.0f} s   ", step, t, dt, step / el,
+                   t > 0 ? el * (tf_ - t) / t : 0);
+      }
+    }
+    void clear() const {
+      if (tty_) fmt::print(stderr, "\r{:<90}\r", "");
+    }
+
+   private:
+    bool on_, tty_;
+    double tf_, next_log_;
+    clock::time_point start_, last_;
   };
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-
-  if (!opt.restart.empty()) {
-    read_checkpoint(opt.restart, sim);  // rates of the last evaluation come with the fields
-  } else {
-    sim.evaluate();
-    sim.integrator->init(sim);
-  }
-  const std::string ckpt = dir + "/checkpoint.bin";
-  const double eps_t = 1e-12 * std::max(1.0, sim.tf);
-  double next_ckpt = opt.checkpoint_every > 0 ? sim.t + opt.checkpoint_every : kInf;
-  Totals<D> tot = totals(sim);
-  if (ke_ref == 0) ke_ref = tot.ke;
-  Trip trip = check(tot);
-  std::string healthy;  // the last healthy state, as a checkpoint (written if the run goes unstable)
-  double healthy_t = 0;
-  if (trip.tripped()) { status = "unstable"; reason = trip.reason; fail_t = 0; fail_step = 0; }
-  if (status == "completed") {
-    output(tot);
-    healthy = checkpoint_bytes(sim);
-    healthy_t = sim.t;
-  }
-  double next_out = out_every;
-  while (next_out <= sim.t + eps_t) next_out += out_every;
-  double metrics_every = outp.num("metrics_every");
-  if (!(metrics_every > 0)) {
-    const auto it = sim.globals.find("c_sound");
-    const double L = sim.domain.length().maxCoeff();
-    metrics_every = it != sim.globals.end() && it->second > 0 ? std::min(out_every, L / (20 * it->second)) : out_every;
-  }
-  double next_sample = sim.t + metrics_every;
-  const bool tty = opt.progress && isatty(STDERR_FILENO);
-  // timings_s covers the step loop, the span of loop_s: the set-up (first neighbour build, first
-  // touch of the pair arrays, the initial evaluation and output) is reported apart, as it is not
-  // a cost per step (at 1e6 particles it was 9 of the 20 s a 100-step run spent in neighbours).
-  const std::map<std::string, double> setup_timers = sim.timers;
-  auto loop_start = std::chrono::steady_clock::now();
-  auto last_progress = loop_start;
-  double next_log = sim.t + 0.1 * sim.tf;
-  int exit_code = 0;
-  // The steps' own time beside output (see OverlapMeter): the t = 0 output's write overlaps the first.
-  OverlapMeter overlap;
-  constexpr long kOutputTail = 2;  // steps after an output counted as overlapped (its caches' wake)
-  long since_output = 0;
-  while (status == "completed" && sim.t < sim.tf - eps_t && (sim.max_steps == 0 || sim.step < sim.max_steps)) {
-    if (sim.reorder_every > 0 && sim.step % sim.reorder_every == 0) sim.reorder_if_disordered();
-    const auto step_start = std::chrono::steady_clock::now();
-    const bool writing = vtks.busy();
-    sim.dt = sim.next_dt();
-    {
-      ScopedTimer tm(sim.timers["step"]);
-      sim.integrator->step(sim, sim.dt);
-    }
-    sim.t += sim.dt;
-    ++sim.step;
-    tot = totals(sim);
-    trip = check(tot);
-    if (trip.tripped()) {
-      status = "unstable";
-      reason = trip.reason;
-      fail_t = sim.t;
-      fail_step = sim.step;
-      break;
-    }
-    overlap.add(std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count(),
-                writing || since_output < kOutputTail || vtks.busy());
-    ++since_output;
-    if (!sim.metrics.empty() && sim.t >= next_sample - eps_t) {
-      {
-        ScopedTimer tm(sim.timers["output"]);
-        sample_metrics();
+  // After the loop: the last checkpoint, the unstable run's offenders and healthy state, the files closed.
+  void finish() {
+    if (opt_.checkpoint_every > 0 && status_ == "completed") write_checkpoint(ckpt_, sim);
+    if (status_ == "unstable") {
+      offenders_file_ = dump_offenders(trip_);
+      if (!healthy_.empty()) {
+        write_file_atomic(ckpt_, healthy_);
+        checkpoint_t_ = healthy_t_;
       }
-      while (next_sample <= sim.t + eps_t) next_sample += metrics_every;
     }
-    if (sim.t >= next_out - eps_t || sim.t >= sim.tf - eps_t) {
-      output(tot);
-      since_output = 0;
-      while (next_out <= sim.t + eps_t) next_out += out_every;
-      ScopedTimer tm(sim.timers["output"]);
-      healthy = checkpoint_bytes(sim);
-      healthy_t = sim.t;
-    }
-    if (sim.t >= next_ckpt - eps_t || (opt.checkpoint_every > 0 && sim.t >= sim.tf - eps_t)) {
-      write_checkpoint(ckpt, sim);
-      while (next_ckpt <= sim.t + eps_t) next_ckpt += opt.checkpoint_every;
-    }
-    if (g_signal) {
-      status = "interrupted";
-      reason = g_signal == SIGINT ? "SIGINT" : "SIGTERM";
-      exit_code = g_signal == SIGINT ? 130 : 143;
-      write_checkpoint(ckpt, sim);
-      break;
-    }
-    auto now = std::chrono::steady_clock::now();
-    // Not a terminal (a log file, a batch job): a log line at every tenth of the simulated time.
-    if (opt.progress && !tty && sim.t >= next_log - eps_t) {
-      const double el = std::chrono::duration<double>(now - loop_start).count();
-      spdlog::info("step {} t = {:.5g} ({:.0f}%) dt = {:.3g}, {:.1f} steps/s, ETA {:.0f} s", sim.step, sim.t, 100 * sim.t / sim.tf,
-                   sim.dt, sim.step / std::max(el, 1e-9), sim.t > 0 ? el * (sim.tf - sim.t) / sim.t : 0.0);
-      while (next_log <= sim.t + eps_t) next_log += 0.1 * sim.tf;
-    }
-    if (tty && now - last_progress > std::chrono::milliseconds(500)) {
-      last_progress = now;
-      const double el = std::chrono::duration<double>(now - loop_start).count();
-      const double rate = sim.step / el;
-      const double eta = sim.t > 0 ? el * (sim.tf - sim.t) / sim.t : 0;
-      fmt::print(stderr, "\rstep {:>7}  t = {:<10.5g} dt = {:<10.3g} {:>8.1f} steps/s  ETA {:>6.0f} s   ", sim.step, sim.t, sim.dt, rate, eta);
-    }
+    loop_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start_).count();
+    const auto drain_start = std::chrono::steady_clock::now();
+    vtks_->wait();
+    drain_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - drain_start).count();
+    series_.close();
+    fs::rename(dir_ + "/series.csv.tmp", dir_ + "/series.csv");
+    mcsv_.close();
+    fs::rename(dir_ + "/metrics.csv.tmp", dir_ + "/metrics.csv");
+    wall_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
   }
-  if (tty) fmt::print(stderr, "\r{:<90}\r", "");
-  if (opt.checkpoint_every > 0 && status == "completed") write_checkpoint(ckpt, sim);
-  std::string offenders_file;
-  double checkpoint_t = -1;
-  if (status == "unstable") {
-    offenders_file = dump_offenders(trip);
-    if (!healthy.empty()) {
-      write_file_atomic(ckpt, healthy);
-      checkpoint_t = healthy_t;
-    }
-  }
-  const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
-  const auto drain_start = std::chrono::steady_clock::now();
-  vtks.wait();
-  const double drain_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - drain_start).count();
-  series.close();
-  fs::rename(dir + "/series.csv.tmp", dir + "/series.csv");
-  mcsv.close();
-  fs::rename(dir + "/metrics.csv.tmp", dir + "/metrics.csv");
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
-  json metrics = json::object();
-  json warnings = json::array();
-  for (auto& m : sim.metrics) {
-    auto names = m.metric->names();
-    auto vals = m.metric->final_values();
-    for (std::size_t k = 0; k < names.size() && k < vals.size(); ++k)
-      metrics[names[k]] = std::isfinite(vals[k]) ? json(vals[k]) : json(nullptr);
-    for (auto& w : m.metric->warnings()) {
-      warnings.push_back("metric " + m.id + ": " + w);
-      spdlog::warn("{}: metric {}: {}", sim.name, m.id, w);
-    }
-  }
-  json timings = json::object(), setup_timings = json::object();
-  for (auto& [k, v] : sim.timers) {
-    const auto it = setup_timers.find(k);
-    const double before = it == setup_timers.end() ? 0.0 : it->second;
-    timings[k] = v - before;
-    if (before > 0) setup_timings[k] = before;
-  }
   // Output's whole cost to the run: its own time in the loop, what it slowed the steps beside it
   // by, and the wait for the last file; as a fraction of the run without it.
-  const double out_in_loop = timings.value("output", 0.0), out_excess = overlap.excess_s();
-  const double out_total = out_in_loop + out_excess + drain_s;
-  const json output_cost = {
-      {"in_loop_s", out_in_loop},
-      {"overlap_steps", overlap.steps()},
-      {"overlap_excess_s", out_excess},
-      {"drain_s", drain_s},
-      {"total_s", out_total},
-      {"of_run_without", loop_s + drain_s - out_total > 0 ? json(out_total / (loop_s + drain_s - out_total)) : json(nullptr)},
-  };
-  json summary = {
-      {"scene", sim.name},
-      {"scene_file", sim.scene_file},
-      {"scheme", sim.scheme_name},
-      {"kernel", sim.kernel_id},
-      {"dim", D},
-      {"particles", n},
-      {"steps", sim.step},
-      {"t_end", sim.t},
-      {"wall_s", wall},
-      {"loop_s", loop_s},
-      {"metrics_every", sim.metrics.empty() ? json(nullptr) : json(metrics_every)},
-      {"neighbour_rebuilds", sim.rebuilds},
-      {"reorders", sim.reorders},
-      {"reorders_skipped", sim.reorders_skipped},
-      {"momentum_drift_rel", p_scale > 0 ? json(p_drift / p_scale) : json(nullptr)},
-      {"restarted_from", opt.restart.empty() ? json(nullptr) : json(opt.restart)},
-      {"checkpoint", fs::exists(ckpt) ? json(fs::absolute(ckpt).string()) : json(nullptr)},
-      {"us_per_particle_step", sim.step > 0 ? 1e6 * loop_s / (static_cast<double>(n) * sim.step) : 0.0},
-      {"threads", threads},
-      {"openmp_env", openmp_env()},
-      {"status", status},
-      {"unstable_reason", reason.empty() ? json(nullptr) : json(reason)},
-      {"unstable_time", fail_t >= 0 ? json(fail_t) : json(nullptr)},
-      {"unstable_step", fail_step >= 0 ? json(fail_step) : json(nullptr)},
-      {"unstable_criterion", trip.tripped() ? json(trip.criterion) : json(nullptr)},
-      {"unstable_particles", offenders_file.empty() ? json(nullptr) : json(fs::absolute(offenders_file).string())},
-      {"checkpoint_t", checkpoint_t >= 0 ? json(checkpoint_t) : json(nullptr)},
-      {"metrics", metrics},
-      {"warnings", warnings},
-      {"timings_s", timings},
-      {"output_cost", output_cost},
-      {"setup_s", std::chrono::duration<double>(loop_start - t_build).count()},
-      {"setup_timings_s", setup_timings},
-      {"fields", sim.store.names()},
-      {"bytes_per_particle", static_cast<double>(sim.bytes()) / n},
-      {"git_revision", git_revision()},
-      {"output_dir", fs::absolute(dir).string()},
-  };
-  write_file_atomic(dir + "/summary.json", summary.dump(2) + "\n");
+  json output_cost(const json& timings) const {
+    const double out_in_loop = timings.value("output", 0.0), out_excess = overlap_.excess_s();
+    const double out_total = out_in_loop + out_excess + drain_s_;
+    return {
+        {"in_loop_s", out_in_loop},
+        {"overlap_steps", overlap_.steps()},
+        {"overlap_excess_s", out_excess},
+        {"drain_s", drain_s_},
+        {"total_s", out_total},
+        {"of_run_without", loop_s_ + drain_s_ - out_total > 0 ? json(out_total / (loop_s_ + drain_s_ - out_total)) : json(nullptr)},
+    };
+  }
 
-  if (opt.verdict) {
-    // One line: every metric K with a K_exact twin as "K = measured vs exact (error)", then the rest.
+  json write_summary() {
+    json metrics = json::object();
+    json warnings = json::array();
+    for (auto& m : sim.metrics) {
+      auto names = m.metric->names();
+      auto vals = m.metric->final_values();
+      for (std::size_t k = 0; k < names.size() && k < vals.size(); ++k)
+        metrics[names[k]] = std::isfinite(vals[k]) ? json(vals[k]) : json(nullptr);
+      for (auto& w : m.metric->warnings()) {
+        warnings.push_back("metric " + m.id + ": " + w);
+        spdlog::warn("{}: metric {}: {}", sim.name, m.id, w);
+      }
+    }
+    json timings = json::object(), setup_timings = json::object();
+    for (auto& [k, v] : sim.timers) {
+      const auto it = setup_timers_.find(k);
+      const double before = it == setup_timers_.end() ? 0.0 : it->second;
+      timings[k] = v - before;
+      if (before > 0) setup_timings[k] = before;
+    }
+    const Index n = sim.store.size();
+    json summary = {
+        {"scene", sim.name},
+        {"scene_file", sim.scene_file},
+        {"scheme", sim.scheme_name},
+        {"kernel", sim.kernel_id},
+        {"dim", D},
+        {"particles", n},
+        {"steps", sim.step},
+        {"t_end", sim.t},
+        {"wall_s", wall_},
+        {"loop_s", loop_s_},
+        {"metrics_every", sim.metrics.empty() ? json(nullptr) : json(metrics_every_)},
+        {"neighbour_rebuilds", sim.rebuilds},
+        {"reorders", sim.reorders},
+        {"reorders_skipped", sim.reorders_skipped},
+        {"momentum_drift_rel", p_scale_ > 0 ? json(p_drift_ / p_scale_) : json(nullptr)},
+        {"restarted_from", opt_.restart.empty() ? json(nullptr) : json(opt_.restart)},
+        {"checkpoint", fs::exists(ckpt_) ? json(fs::absolute(ckpt_).string()) : json(nullptr)},
+        {"us_per_particle_step", sim.step > 0 ? 1e6 * loop_s_ / (static_cast<double>(n) * sim.step) : 0.0},
+        {"threads", threads_},
+        {"openmp_env", openmp_env()},
+        {"status", status_},
+        {"unstable_reason", reason_.empty() ? json(nullptr) : json(reason_)},
+        {"unstable_time", fail_t_ >= 0 ? json(fail_t_) : json(nullptr)},
+        {"unstable_step", fail_step_ >= 0 ? json(fail_step_) : json(nullptr)},
+        {"unstable_criterion", trip_.tripped() ? json(trip_.criterion) : json(nullptr)},
+        {"unstable_particles", offenders_file_.empty() ? json(nullptr) : json(fs::absolute(offenders_file_).string())},
+        {"checkpoint_t", checkpoint_t_ >= 0 ? json(checkpoint_t_) : json(nullptr)},
+        {"metrics", metrics},
+        {"warnings", warnings},
+        {"timings_s", timings},
+        {"output_cost", output_cost(timings)},
+        {"setup_s", std::chrono::duration<double>(loop_start_ - t_build_).count()},
+        {"setup_timings_s", setup_timings},
+        {"fields", sim.store.names()},
+        {"bytes_per_particle", static_cast<double>(sim.bytes()) / n},
+        {"git_revision", git_revision()},
+        {"output_dir", fs::absolute(dir_).string()},
+    };
+    write_file_atomic(dir_ + "/summary.json", summary.dump(2) + "\n");
+    return summary;
+  }
+
+  // One line: every metric K with a K_exact twin as "K = measured vs exact (error)", then the rest.
+  void print_verdict(const json& summary) const {
+    const json& metrics = summary["metrics"];
     std::string cmp, rest;
     for (auto& [k, v] : metrics.items()) {
       if (!v.is_number()) continue;
@@ -641,16 +720,19 @@ int run_impl(const SceneSource& src, const RunOptions& opt) {
       }
     }
     fmt::print("{} [{}]: {}{}{}; {} particles, {} steps, t = {:.4g}, {:.1f} s ({:.3g} us/particle-step);{} -> {}\n", sim.name,
-               sim.scheme_name, status, cmp.empty() ? "" : ": ", cmp, n, sim.step, sim.t, wall,
-               summary["us_per_particle_step"].template get<double>(), rest, fs::absolute(dir).string());
-    if (!reason.empty()) fmt::print("  reason: {}\n", reason);
-    for (auto& w : warnings) fmt::print("  warning: {}\n", w.template get<std::string>());
-    if (!offenders_file.empty())
+               sim.scheme_name, status_, cmp.empty() ? "" : ": ", cmp, sim.store.size(), sim.step, sim.t, wall_,
+               summary["us_per_particle_step"].template get<double>(), rest, fs::absolute(dir_).string());
+    if (!reason_.empty()) fmt::print("  reason: {}\n", reason_);
+    for (auto& w : summary["warnings"]) fmt::print("  warning: {}\n", w.template get<std::string>());
+    if (!offenders_file_.empty())
       fmt::print("  offending particles and their neighbours: {}; last healthy state (t = {:.4g}): {}\n",
-                 fs::absolute(offenders_file).string(), checkpoint_t, fs::absolute(ckpt).string());
+                 fs::absolute(offenders_file_).string(), checkpoint_t_, fs::absolute(ckpt_).string());
   }
-  if (status == "unstable") return 3;
-  return exit_code;
+};
+
+template <int D>
+int run_impl(const SceneSource& src, const RunOptions& opt) {
+  return Runner<D>(src, opt).run();
 }
 
 SceneSource load(const RunOptions& opt) {
