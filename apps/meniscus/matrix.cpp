@@ -464,19 +464,16 @@ int plot_dir(const std::string& dir, const std::vector<std::string>& extra) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : 1;
 }
 
-int run_matrix(const MatrixOptions& opt) {
-  if (!opt.collect.empty()) return collect(opt);
-  if (opt.file.empty()) throw InputError("", "", "a matrix file: meniscus matrix MATRIX.json", "none");
-  Matrix m = read_matrix(opt.file, read_json_file(opt.file));
-  const std::string dir = opt.out.empty() ? "runs/matrix_" + m.name : opt.out;
-  check_paths(m, opt.plugins);
+namespace {
 
-  // An earlier matrix in the folder is kept unless --resume (continue it) or --force (start afresh).
+// The output folder of a matrix: an earlier matrix there is kept unless --resume (continue it) or
+// --force (start afresh), and a changed matrix is never resumed (cells are numbered by their place
+// in the product: resuming it would mix them up).
+void prepare_matrix_dir(const Matrix& m, const std::string& dir, const MatrixOptions& opt) {
   if (fs::exists(dir + "/matrix.json") && !opt.resume && !opt.force && !opt.plan)
     throw InputError("--out", "", "a new folder, --resume to continue the matrix in it, or --force to start afresh",
                      "'" + dir + "', which holds an earlier matrix");
   if (fs::exists(dir) && !fs::is_directory(dir)) throw InputError("--out", "", "a folder", "'" + dir + "', a file");
-  // Cells are numbered by their place in the product: resuming a changed matrix would mix them up.
   if (opt.resume && fs::exists(dir + "/matrix.json")) {
     json stored = read_json_file(dir + "/matrix.json");
     if (stored.contains("definition") && stored["definition"] != m.definition)
@@ -491,19 +488,175 @@ int run_matrix(const MatrixOptions& opt) {
   }
   fs::create_directories(dir + "/cells");
   fs::create_directories(dir + "/logs");
-  const std::string adir = fs::absolute(dir).string();
+}
 
-  if (opt.plan) {
-    std::string plan;
-    for (auto& c : m.cells) plan += command_line(cell_args(m, c, adir, opt)) + " > " + shell_quote(adir + "/logs/" + c.id + ".log") + " 2>&1\n";
-    write_file_atomic(dir + "/plan.txt", plan);
-    write_results(m, dir);
-    fmt::print("{}: {} cells, one command a line -> {}/plan.txt\n"
-               "  run them with e.g. `parallel -j 8 < {}/plan.txt` or a Slurm array (line $SLURM_ARRAY_TASK_ID),\n"
-               "  then `meniscus matrix --collect {}` gathers matrix.csv and the charts.\n",
-               m.name, m.cells.size(), adir, adir, adir);
-    return 0;
+// --plan: one command line a cell, for a cluster's scheduler, and no cell run here.
+int write_plan(const Matrix& m, const std::string& dir, const std::string& adir, const MatrixOptions& opt) {
+  std::string plan;
+  for (auto& c : m.cells) plan += command_line(cell_args(m, c, adir, opt)) + " > " + shell_quote(adir + "/logs/" + c.id + ".log") + " 2>&1\n";
+  write_file_atomic(dir + "/plan.txt", plan);
+  write_results(m, dir);
+  fmt::print("{}: {} cells, one command a line -> {}/plan.txt\n"
+             "  run them with e.g. `parallel -j 8 < {}/plan.txt` or a Slurm array (line $SLURM_ARRAY_TASK_ID),\n"
+             "  then `meniscus matrix --collect {}` gathers matrix.csv and the charts.\n",
+             m.name, m.cells.size(), adir, adir, adir);
+  return 0;
+}
+
+// Never more threads at once than the cores this process may use: oversubscribed OpenMP runs wait on
+// each other's barriers and slow many-fold (issue 37), where queueing the cells costs nothing.
+int job_count(Matrix& m, const MatrixOptions& opt) {
+  const int cores = usable_cores();
+  if (m.threads_per_cell > cores) {
+    spdlog::warn("{}: threads_per_cell {} is more than the {} cores this process may use: each cell runs {} threads",
+                 m.name, m.threads_per_cell, cores, cores);
+    m.threads_per_cell = cores;
   }
+  const int fit = std::max(1, cores / m.threads_per_cell);
+  const int jobs = opt.jobs > 0 ? std::min(opt.jobs, fit) : fit;
+  if (opt.jobs > jobs)
+    spdlog::warn("{}: --jobs {} x {} thread{} a cell would oversubscribe the {} core{} this process may use: {} at once",
+                 m.name, opt.jobs, m.threads_per_cell, m.threads_per_cell == 1 ? "" : "s", cores, cores == 1 ? "" : "s", jobs);
+  return jobs;
+}
+
+// Runs the queued cells as child processes, `jobs` at a time: each is reaped, recorded and written
+// to matrix.csv as it ends; a cell over the time limit gets SIGTERM (it checkpoints), then SIGKILL.
+class CellPool {
+ public:
+  CellPool(Matrix& m, const MatrixOptions& opt, std::string dir, std::vector<std::size_t> queue, int jobs, int skipped)
+      : m_(m), opt_(opt), dir_(std::move(dir)), adir_(fs::absolute(dir_).string()), queue_(std::move(queue)), jobs_(jobs),
+        skipped_(skipped), tty_(opt.progress && isatty(STDERR_FILENO)) {}
+
+  // Returns whether a signal stopped the matrix.
+  bool run() {
+    auto old_int = std::signal(SIGINT, on_matrix_signal);
+    auto old_term = std::signal(SIGTERM, on_matrix_signal);
+    auto last_print = t0_;
+    while ((!stopping_ && next_ < queue_.size()) || !running_.empty()) {
+      if (g_matrix_signal && !stopping_) {
+        stopping_ = true;
+        spdlog::warn("{}: stopping: the running cells checkpoint and stop; `--resume` continues", m_.name);
+        for (auto& r : running_) kill(r.pid, SIGINT);
+      }
+      while (!stopping_ && next_ < queue_.size() && static_cast<int>(running_.size()) < jobs_) launch(queue_[next_++]);
+      reap();
+      const auto now = std::chrono::steady_clock::now();
+      if (tty_ && now - last_print > std::chrono::seconds(1)) {
+        last_print = now;
+        fmt::print(stderr, "\rmatrix {}: {} of {} done, {} running, {} not ok, {:.0f} s elapsed, ETA {}   ", m_.name, done_ + skipped_,
+                   m_.cells.size(), running_.size(), failed_, std::chrono::duration<double>(now - t0_).count(),
+                   duration(eta(running_.size())));
+      }
+      if (!running_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (tty_) fmt::print(stderr, "\r{:<100}\r", "");
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    return stopping_;
+  }
+
+  double elapsed_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+
+ private:
+  struct Running {
+    pid_t pid;
+    std::size_t cell;
+    std::chrono::steady_clock::time_point start;
+    bool term_sent = false, timed_out = false;
+  };
+  Matrix& m_;
+  const MatrixOptions& opt_;
+  const std::string dir_, adir_;
+  const std::vector<std::size_t> queue_;
+  const int jobs_, skipped_;
+  const bool tty_;
+  const std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  std::vector<Running> running_;
+  std::size_t next_ = 0;
+  int done_ = 0, failed_ = 0;
+  double done_wall_ = 0;
+  bool stopping_ = false;
+
+  // The time left, from the mean wall time of the cells done: those queued, and half of `busy` running.
+  double eta(std::size_t busy) const {
+    const std::size_t left = queue_.size() - next_;
+    return done_ > 0 ? done_wall_ / done_ * (left + 0.5 * busy) / jobs_ : -1;
+  }
+
+  void launch(std::size_t ci) {
+    auto& c = m_.cells[ci];
+    std::error_code ec;
+    fs::remove(dir_ + "/cells/" + c.id + "/summary.json", ec);
+    auto args = cell_args(m_, c, adir_, opt_);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    const std::string log = adir_ + "/logs/" + c.id + ".log";
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, opt_.self.c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) {
+      c.status = "failed";
+      c.reason = fmt::format("could not start {}: {}", opt_.self, std::strerror(rc));
+      ++done_;
+      ++failed_;
+      return;
+    }
+    c.status = "running";
+    running_.push_back({pid, ci, std::chrono::steady_clock::now()});
+  }
+
+  // Finished cells recorded and reported; cells past the time limit signalled.
+  void reap() {
+    for (std::size_t k = 0; k < running_.size();) {
+      int ws = 0;
+      const pid_t r = waitpid(running_[k].pid, &ws, WNOHANG);
+      if (r == 0) {
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - running_[k].start).count();
+        if (!running_[k].term_sent && el > m_.time_limit_s) {
+          kill(running_[k].pid, SIGTERM);  // the cell writes its checkpoint and summary, then exits
+          running_[k].term_sent = running_[k].timed_out = true;
+        } else if (running_[k].term_sent && el > m_.time_limit_s + 30) {
+          kill(running_[k].pid, SIGKILL);
+        }
+        ++k;
+        continue;
+      }
+      auto& c = m_.cells[running_[k].cell];
+      c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - running_[k].start).count();
+      record(c, adir_, ws, running_[k].timed_out, m_.time_limit_s);
+      if (stopping_ && c.status == "interrupted") c.reason = "matrix interrupted";
+      ++done_;
+      done_wall_ += c.wall_s;
+      if (c.status != "completed") ++failed_;
+      std::string ax;
+      for (auto& a : m_.axes)
+        if (c.axes.contains(a.path)) ax += fmt::format(" {}={}", a.label, c.axes[a.path].is_string() ? c.axes[a.path].get<std::string>() : c.axes[a.path].dump());
+      if (tty_) fmt::print(stderr, "\r{:<100}\r", "");
+      fmt::print(stderr, "[{}/{}] {}{}: {} in {:.1f} s{}  (running {}, not ok {}, ETA {})\n", done_ + skipped_, m_.cells.size(), c.id, ax,
+                 c.status, c.wall_s, c.reason.empty() ? "" : " - " + c.reason, running_.size() - 1, failed_, duration(eta(running_.size() - 1)));
+      running_.erase(running_.begin() + static_cast<long>(k));
+      write_results(m_, dir_);  // an interrupted matrix keeps what it has
+    }
+  }
+};
+
+}  // namespace
+
+int run_matrix(const MatrixOptions& opt) {
+  if (!opt.collect.empty()) return collect(opt);
+  if (opt.file.empty()) throw InputError("", "", "a matrix file: meniscus matrix MATRIX.json", "none");
+  Matrix m = read_matrix(opt.file, read_json_file(opt.file));
+  const std::string dir = opt.out.empty() ? "runs/matrix_" + m.name : opt.out;
+  check_paths(m, opt.plugins);
+  prepare_matrix_dir(m, dir, opt);
+  const std::string adir = fs::absolute(dir).string();
+  if (opt.plan) return write_plan(m, dir, adir, opt);
 
   // Cells already complete (resume) are taken as they are.
   std::vector<std::size_t> queue;
@@ -518,132 +671,22 @@ int run_matrix(const MatrixOptions& opt) {
       queue.push_back(i);
     }
   }
-  // Never more threads at once than the cores this process may use: oversubscribed OpenMP runs wait on
-  // each other's barriers and slow many-fold (issue 37), where queueing the cells costs nothing.
+  const int jobs = job_count(m, opt);
   const int cores = usable_cores();
-  if (m.threads_per_cell > cores) {
-    spdlog::warn("{}: threads_per_cell {} is more than the {} cores this process may use: each cell runs {} threads",
-                 m.name, m.threads_per_cell, cores, cores);
-    m.threads_per_cell = cores;
-  }
-  const int fit = std::max(1, cores / m.threads_per_cell);
-  const int jobs = opt.jobs > 0 ? std::min(opt.jobs, fit) : fit;
-  if (opt.jobs > jobs)
-    spdlog::warn("{}: --jobs {} x {} thread{} a cell would oversubscribe the {} core{} this process may use: {} at once",
-                 m.name, opt.jobs, m.threads_per_cell, m.threads_per_cell == 1 ? "" : "s", cores, cores == 1 ? "" : "s", jobs);
   spdlog::info("{}: {} cells ({} to run{}), {} job{} x {} thread{} on {} core{}, scene {} -> {}", m.name, m.cells.size(),
                queue.size(), skipped ? fmt::format(", {} complete already", skipped) : "", jobs, jobs == 1 ? "" : "s",
                m.threads_per_cell, m.threads_per_cell == 1 ? "" : "s", cores, cores == 1 ? "" : "s", m.scene, adir);
   write_results(m, dir);
 
-  struct Running {
-    pid_t pid;
-    std::size_t cell;
-    std::chrono::steady_clock::time_point start;
-    bool term_sent = false, timed_out = false;
-  };
-  std::vector<Running> running;
-  std::size_t next = 0;
-  int done = 0, failed = 0;
-  double done_wall = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  const bool tty = opt.progress && isatty(STDERR_FILENO);
-  auto old_int = std::signal(SIGINT, on_matrix_signal);
-  auto old_term = std::signal(SIGTERM, on_matrix_signal);
-  bool stopping = false;
-
-  auto launch = [&](std::size_t ci) {
-    auto& c = m.cells[ci];
-    const std::string cdir = dir + "/cells/" + c.id;
-    std::error_code ec;
-    fs::remove(cdir + "/summary.json", ec);
-    auto args = cell_args(m, c, adir, opt);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    const std::string log = adir + "/logs/" + c.id + ".log";
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, opt.self.c_str(), &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) {
-      c.status = "failed";
-      c.reason = fmt::format("could not start {}: {}", opt.self, std::strerror(rc));
-      ++done;
-      ++failed;
-      return;
-    }
-    c.status = "running";
-    running.push_back({pid, ci, std::chrono::steady_clock::now()});
-  };
-
-  auto last_print = t0;
-  while ((!stopping && next < queue.size()) || !running.empty()) {
-    if (g_matrix_signal && !stopping) {
-      stopping = true;
-      spdlog::warn("{}: stopping: the running cells checkpoint and stop; `--resume` continues", m.name);
-      for (auto& r : running) kill(r.pid, SIGINT);
-    }
-    while (!stopping && next < queue.size() && static_cast<int>(running.size()) < jobs) launch(queue[next++]);
-    // Reap finished cells.
-    for (std::size_t k = 0; k < running.size();) {
-      int ws = 0;
-      const pid_t r = waitpid(running[k].pid, &ws, WNOHANG);
-      if (r == 0) {
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - running[k].start).count();
-        if (!running[k].term_sent && el > m.time_limit_s) {
-          kill(running[k].pid, SIGTERM);  // the cell writes its checkpoint and summary, then exits
-          running[k].term_sent = running[k].timed_out = true;
-        } else if (running[k].term_sent && el > m.time_limit_s + 30) {
-          kill(running[k].pid, SIGKILL);
-        }
-        ++k;
-        continue;
-      }
-      auto& c = m.cells[running[k].cell];
-      c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - running[k].start).count();
-      record(c, adir, ws, running[k].timed_out, m.time_limit_s);
-      if (stopping && c.status == "interrupted") c.reason = "matrix interrupted";
-      ++done;
-      done_wall += c.wall_s;
-      if (c.status != "completed") ++failed;
-      std::string ax;
-      for (auto& a : m.axes)
-        if (c.axes.contains(a.path)) ax += fmt::format(" {}={}", a.label, c.axes[a.path].is_string() ? c.axes[a.path].get<std::string>() : c.axes[a.path].dump());
-      const std::size_t left = queue.size() - next;
-      const double eta = done > 0 ? done_wall / done * (left + 0.5 * (running.size() - 1)) / jobs : -1;
-      if (tty) fmt::print(stderr, "\r{:<100}\r", "");
-      fmt::print(stderr, "[{}/{}] {}{}: {} in {:.1f} s{}  (running {}, not ok {}, ETA {})\n", done + skipped, m.cells.size(), c.id, ax,
-                 c.status, c.wall_s, c.reason.empty() ? "" : " - " + c.reason, running.size() - 1, failed, duration(eta));
-      running.erase(running.begin() + static_cast<long>(k));
-      write_results(m, dir);  // an interrupted matrix keeps what it has
-    }
-    auto now = std::chrono::steady_clock::now();
-    if (tty && now - last_print > std::chrono::seconds(1)) {
-      last_print = now;
-      const std::size_t left = queue.size() - next;
-      const double eta = done > 0 ? done_wall / done * (left + 0.5 * running.size()) / jobs : -1;
-      fmt::print(stderr, "\rmatrix {}: {} of {} done, {} running, {} not ok, {:.0f} s elapsed, ETA {}   ", m.name, done + skipped,
-                 m.cells.size(), running.size(), failed,
-                 std::chrono::duration<double>(now - t0).count(), duration(eta));
-    }
-    if (!running.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  if (tty) fmt::print(stderr, "\r{:<100}\r", "");
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
+  CellPool pool(m, opt, dir, std::move(queue), jobs, skipped);
+  const bool stopped = pool.run();
   write_results(m, dir);
-
   std::map<std::string, int> counts;
   for (auto& c : m.cells) ++counts[c.status];
   std::string cs;
   for (auto& [k, v] : counts) cs += fmt::format("{}{} {}", cs.empty() ? "" : ", ", v, k);
-  fmt::print("{}: {} cells: {} in {:.1f} s -> {}/matrix.csv\n", m.name, m.cells.size(), cs,
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), adir);
-  if (stopping) return g_matrix_signal == SIGINT ? 130 : 143;
+  fmt::print("{}: {} cells: {} in {:.1f} s -> {}/matrix.csv\n", m.name, m.cells.size(), cs, pool.elapsed_s(), adir);
+  if (stopped) return g_matrix_signal == SIGINT ? 130 : 143;
   if (opt.charts) make_charts(dir);
   return 0;
 }
