@@ -305,8 +305,33 @@ static bool insertion_sort_bounded(Index* a, Index n, Index budget) {
   return true;
 }
 
+// Orders a row's neighbours (after self, at bj[before]) by index, r with them when given: the sums then
+// do not depend on the cell grid, so a larger h_factor elsewhere in the scheme leaves other equations
+// bit-identical. With the cells visited by first index, a row is out of order only where particles
+// changed cells since the last reorder, or where this grid is not the reordering's.
+static void sort_row(Index* bj, double* br, Index before, Index w, std::vector<Index>& order, std::vector<Index>& tj,
+                     std::vector<double>& tr) {
+  const Index cnt = w - before;
+  if (cnt <= 2 || std::is_sorted(bj + before + 1, bj + w)) return;
+  if (!br) {
+    if (!insertion_sort_bounded(bj + before + 1, cnt - 1, 2 * cnt)) std::sort(bj + before + 1, bj + w);
+    return;
+  }
+  order.resize(cnt - 1);
+  for (Index q = 0; q < cnt - 1; ++q) order[q] = before + 1 + q;
+  std::sort(order.begin(), order.end(), [&](Index a, Index c) { return bj[a] < bj[c]; });
+  tj.clear();
+  tr.clear();
+  for (Index q : order) {
+    tj.push_back(bj[q]);
+    tr.push_back(br[q]);
+  }
+  std::copy(tj.begin(), tj.end(), bj + before + 1);
+  std::copy(tr.begin(), tr.end(), br + before + 1);
+}
+
 template <int D>
-void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, bool pair_data) {
+std::array<long, D> NeighbourSearch<D>::sort_into_cells(const Vec<D>* x, Index n) {
   std::array<long, D> stride;
   long ncells = 1;
   for (int k = 0; k < D; ++k) {
@@ -332,7 +357,86 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
   sorted_x_.resize(n);
 #pragma omp parallel for schedule(static)
   for (Index s = 0; s < n; ++s) sorted_x_[s] = x[cell_items_[s]];
+  return stride;
+}
+
+// Neighbouring cells with the periodic image shift of each, so the inner loop needs no minimum-image
+// branches. Axes with fewer than 3 periodic cells would visit a cell twice: there the cells are
+// deduplicated and the minimum image is taken per pair instead.
+template <int D>
+void NeighbourSearch<D>::cells_around(const Vec<D>& xi, const std::array<long, D>& stride, bool small_periodic, CellBlock& block) const {
   const Vec<D> L = domain_.length();
+  const auto ci = cell_of(xi);
+  auto& cells = block.cells;
+  auto& shifts = block.shifts;
+  int ncell = 0;
+  int total = 1;
+  for (int k = 0; k < D; ++k) total *= 3;
+  block.candidates = 0;
+  for (int o = 0; o < total; ++o) {
+    int rem = o;
+    long lin = 0;
+    bool ok = true;
+    Vec<D> shift = Vec<D>::Zero();
+    for (int k = 0; k < D; ++k) {
+      int ck = ci[k] + (rem % 3) - 1;
+      rem /= 3;
+      if (ck < 0 || ck >= nc_[k]) {
+        if (!domain_.periodic[k]) { ok = false; break; }
+        shift[k] = ck < 0 ? -L[k] : L[k];
+        ck = (ck + nc_[k]) % nc_[k];
+      }
+      lin += ck * stride[k];
+    }
+    if (!ok) continue;
+    const int c = static_cast<int>(lin);
+    if (small_periodic && std::find(cells.begin(), cells.begin() + ncell, c) != cells.begin() + ncell) continue;
+    cells[ncell] = c;
+    shifts[ncell++] = shift;
+    block.candidates += static_cast<std::size_t>(cell_start_[c + 1] - cell_start_[c]);
+  }
+  // Cells by their first particle: in Morton order of this grid each cell's particles are a run of
+  // consecutive indices, so the row comes out sorted and needs no sort.
+  auto first_item = [&](int c) {
+    return cell_start_[c + 1] > cell_start_[c] ? cell_items_[cell_start_[c]] : std::numeric_limits<Index>::max();
+  };
+  for (int q = 1; q < ncell; ++q) {
+    const int c = cells[q];
+    const Vec<D> sh = shifts[q];
+    const Index key = first_item(c);
+    int p = q;
+    for (; p > 0 && first_item(cells[p - 1]) > key; --p) {
+      cells[p] = cells[p - 1];
+      shifts[p] = shifts[p - 1];
+    }
+    cells[p] = c;
+    shifts[p] = sh;
+  }
+  block.count = ncell;
+}
+
+template <int D>
+void NeighbourSearch<D>::gather_rows(NeighbourList<D>& out, Index n, int nt, bool pair_data) {
+  for (Index i = 0; i < n; ++i) out.offsets[i + 1] += out.offsets[i];
+  const std::size_t total = static_cast<std::size_t>(out.offsets[n]);
+  out.j.resize(total);
+  out.r.resize(pair_data ? total : 0);
+  auto& bufs = bufs_;
+#pragma omp parallel for schedule(static, 1) num_threads(nt)
+  for (int t = 0; t < nt; ++t) {
+    const Buf& b = bufs[t];
+    if (b.begin >= b.end) continue;
+    const std::size_t o = out.offsets[b.begin];
+    std::copy(b.j.begin(), b.j.begin() + b.count, out.j.begin() + o);
+    if (pair_data) std::copy(b.r.begin(), b.r.begin() + b.count, out.r.begin() + o);
+  }
+  out.ends.assign(out.offsets.begin() + 1, out.offsets.end());
+  out.spans.assign(1, {0, total});
+}
+
+template <int D>
+void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, bool pair_data) {
+  const std::array<long, D> stride = sort_into_cells(x, n);
   bool small_periodic = false;
   for (int k = 0; k < D; ++k) small_periodic |= domain_.periodic[k] && nc_[k] < 3;
   const auto image = domain_.image();  // Domain::separation's constants, once per build, not per candidate
@@ -352,70 +456,21 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
     // b.j/b.r grow only (never shrink between builds), filled to bw: resizing them per row would
     // zero-fill the room again and again.
     Index bw = 0;
-    std::array<int, 27> cells;
-    std::array<Vec<D>, 27> shifts;
+    CellBlock block;
     std::vector<Index> order, tj;
     std::vector<double> tr;
     // The neighbouring cells of the previous particle's cell: particles in Morton order come a
     // cell at a time, so most rows reuse them.
     Index last_cell = -1;
-    auto first_item = [&](int c) {
-      return cell_start_[c + 1] > cell_start_[c] ? cell_items_[cell_start_[c]] : std::numeric_limits<Index>::max();
-    };
-    int ncell = 0;
-    std::size_t candidates = 0;
     for (Index i = b.begin; i < b.end; ++i) {
       const Index before = bw;
-      // Neighbouring cells with the periodic image shift of each, so the inner loop needs no
-      // minimum-image branches. Axes with fewer than 3 periodic cells would visit a cell twice:
-      // there the cells are deduplicated and the minimum image is taken per pair instead.
       if (particle_cell_[i] != last_cell) {
         last_cell = particle_cell_[i];
-        const auto ci = cell_of(x[i]);
-        ncell = 0;
-        int total = 1;
-        for (int k = 0; k < D; ++k) total *= 3;
-        candidates = 0;
-        for (int o = 0; o < total; ++o) {
-          int rem = o;
-          long lin = 0;
-          bool ok = true;
-          Vec<D> shift = Vec<D>::Zero();
-          for (int k = 0; k < D; ++k) {
-            int ck = ci[k] + (rem % 3) - 1;
-            rem /= 3;
-            if (ck < 0 || ck >= nc_[k]) {
-              if (!domain_.periodic[k]) { ok = false; break; }
-              shift[k] = ck < 0 ? -L[k] : L[k];
-              ck = (ck + nc_[k]) % nc_[k];
-            }
-            lin += ck * stride[k];
-          }
-          if (!ok) continue;
-          const int c = static_cast<int>(lin);
-          if (small_periodic && std::find(cells.begin(), cells.begin() + ncell, c) != cells.begin() + ncell) continue;
-          cells[ncell] = c;
-          shifts[ncell++] = shift;
-          candidates += static_cast<std::size_t>(cell_start_[c + 1] - cell_start_[c]);
-        }
-        // Cells by their first particle: in Morton order of this grid each cell's particles are a
-        // run of consecutive indices, so the row comes out sorted and needs no sort below.
-        for (int q = 1; q < ncell; ++q) {
-          const int c = cells[q];
-          const Vec<D> sh = shifts[q];
-          const Index key = first_item(c);
-          int p = q;
-          for (; p > 0 && first_item(cells[p - 1]) > key; --p) {
-            cells[p] = cells[p - 1];
-            shifts[p] = shifts[p - 1];
-          }
-          cells[p] = c;
-          shifts[p] = sh;
-        }
+        cells_around(x[i], stride, small_periodic, block);
       }
       // Room for self plus every candidate, so the candidate loop writes without a capacity check.
       // (+8: the vector loop stores eight slots at a time.)
-      const std::size_t need = static_cast<std::size_t>(bw) + 1 + candidates + 8;
+      const std::size_t need = static_cast<std::size_t>(bw) + 1 + block.candidates + 8;
       if (b.j.size() < need) b.j.resize(std::max(need, 2 * b.j.size()));
       if (pair_data && b.r.size() < b.j.size()) b.r.resize(b.j.size());
       Index* const bj = b.j.data();
@@ -424,9 +479,9 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
       if (pair_data) br[bw] = 0.0;
       Index w = bw + 1;
       const Vec<D> xi = x[i];
-      for (int q = 0; q < ncell; ++q) {
-        const int c = cells[q];
-        const Vec<D> sh = shifts[q];
+      for (int q = 0; q < block.count; ++q) {
+        const int c = block.cells[q];
+        const Vec<D> sh = block.shifts[q];
         const Index s1 = cell_start_[c + 1];
 #ifdef MENISCUS_SELECT_AVX512
         if (!small_periodic) {
@@ -447,42 +502,13 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
       }
       if (pair_data)
         for (Index k = bw + 1; k < w; ++k) br[k] = std::sqrt(br[k]);
-      // Rows ordered by neighbour index (self first): the sums then do not depend on the cell
-      // grid, so a larger h_factor elsewhere in the scheme leaves other equations bit-identical.
-      // With the cells visited by first index (above), a row is out of order only where particles
-      // changed cells since the last reorder, or where this grid is not the reordering's.
-      const Index cnt = w - before;
-      const bool sorted = cnt <= 2 || std::is_sorted(bj + before + 1, bj + w);
-      if (!sorted && !pair_data) {
-        if (!insertion_sort_bounded(bj + before + 1, cnt - 1, 2 * cnt)) std::sort(bj + before + 1, bj + w);
-      } else if (!sorted) {
-        order.resize(cnt - 1);
-        for (Index q = 0; q < cnt - 1; ++q) order[q] = before + 1 + q;
-        std::sort(order.begin(), order.end(), [&](Index a, Index c) { return bj[a] < bj[c]; });
-        tj.clear(); tr.clear();
-        for (Index q : order) { tj.push_back(bj[q]); tr.push_back(br[q]); }
-        std::copy(tj.begin(), tj.end(), bj + before + 1);
-        std::copy(tr.begin(), tr.end(), br + before + 1);
-      }
+      sort_row(bj, br, before, w, order, tj, tr);
       bw = w;
-      out.offsets[i + 1] = cnt;
+      out.offsets[i + 1] = w - before;
     }
     b.count = bw;
   }
-  for (Index i = 0; i < n; ++i) out.offsets[i + 1] += out.offsets[i];
-  const std::size_t total = static_cast<std::size_t>(out.offsets[n]);
-  out.j.resize(total);
-  out.r.resize(pair_data ? total : 0);
-#pragma omp parallel for schedule(static, 1) num_threads(nt)
-  for (int t = 0; t < nt; ++t) {
-    const Buf& b = bufs[t];
-    if (b.begin >= b.end) continue;
-    const std::size_t o = out.offsets[b.begin];
-    std::copy(b.j.begin(), b.j.begin() + b.count, out.j.begin() + o);
-    if (pair_data) std::copy(b.r.begin(), b.r.begin() + b.count, out.r.begin() + o);
-  }
-  out.ends.assign(out.offsets.begin() + 1, out.offsets.end());
-  out.spans.assign(1, {0, total});
+  gather_rows(out, n, nt, pair_data);
   if (pair_data) set_geometry(x, n, out);
   else out.x = nullptr;
 }

@@ -134,6 +134,18 @@ class NeighbourSearch {
     Index begin = 0, end = 0, count = 0;
   };
   std::vector<Buf> bufs_;
+  // The cells around one cell, each with the periodic image shift of its particles, ordered by first particle.
+  struct CellBlock {
+    std::array<int, 27> cells;
+    std::array<Vec<D>, 27> shifts;
+    int count = 0;
+    std::size_t candidates = 0;  // particles in them
+  };
+  // build()'s parts: particles sorted into cells (returns the strides of the linear cell index), the
+  // block around a particle's cell, and the threads' rows gathered into `out`.
+  std::array<long, D> sort_into_cells(const Vec<D>* x, Index n);
+  void cells_around(const Vec<D>& xi, const std::array<long, D>& stride, bool small_periodic, CellBlock& block) const;
+  void gather_rows(NeighbourList<D>& out, Index n, int nt, bool pair_data);
   mutable std::vector<Buf> band_bufs_;  // select_classes: one row's outer band per thread
   // A class whose kernel select_impl evaluates after each chunk.
   struct Fused {
