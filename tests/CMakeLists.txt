@@ -36,3 +36,16 @@ target_compile_definitions(meniscus_matrix_tests PRIVATE
   MENISCUS_BINARY="$<TARGET_FILE:meniscus>")
 add_dependencies(meniscus_matrix_tests meniscus)
 gtest_discover_tests(meniscus_matrix_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS matrix ENVIRONMENT "OMP_NUM_THREADS=1")
+
+# Code shape (issue 36): no function in core/src or apps over 150 lines; the checker itself must see
+# a function over a limit (machine_load, 18 lines, against a limit of 10).
+find_program(MENISCUS_PYTHON3 NAMES python3)
+if(MENISCUS_PYTHON3)
+  add_test(NAME function_lengths
+    COMMAND ${MENISCUS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --limit 150
+            ${PROJECT_SOURCE_DIR}/core/src ${PROJECT_SOURCE_DIR}/apps)
+  add_test(NAME function_lengths_sees_a_long_function
+    COMMAND ${MENISCUS_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --limit 10 ${PROJECT_SOURCE_DIR}/core/src/machine.cpp)
+  set_tests_properties(function_lengths function_lengths_sees_a_long_function PROPERTIES LABELS unit TIMEOUT 60)
+  set_tests_properties(function_lengths_sees_a_long_function PROPERTIES WILL_FAIL TRUE)
+endif()
