@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <random>
@@ -130,7 +131,33 @@ void BM_NeighbourSelect(benchmark::State& st) {
 
 // One full time step of a scheme on a static droplet (R = 0.25 in a periodic unit box; quintic
 // spline, h = 1.3 dx): us per particle-step, plus the share of the step spent in each part.
-const char* kSchemes[] = {"wcsph", "csf", "momentum_conserving", "singularity_removal", "adami_2010", "shadloo_yildiz_2011"};
+// The schemes: wcsph (no surface tension), csf (the target case: index 1, as README's filters say), then
+// every other scheme in schemes/ tagged "seed", by name, so that a new seed scheme is benchmarked
+// without editing this file. The benchmark's label names the scheme.
+const std::vector<std::string>& step_schemes() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> seed;
+    for (const auto& e : std::filesystem::directory_iterator(std::string(MENISCUS_SOURCE_DIR) + "/schemes")) {
+      if (e.path().extension() != ".json") continue;
+      const json tags = read_json_file(e.path().string()).value("tags", json::array());
+      if (std::find(tags.begin(), tags.end(), "seed") != tags.end()) seed.push_back(e.path().stem().string());
+    }
+    std::sort(seed.begin(), seed.end());
+    seed.erase(std::remove(seed.begin(), seed.end(), "csf"), seed.end());
+    seed.insert(seed.begin(), {"wcsph", "csf"});
+    return seed;
+  }();
+  return names;
+}
+std::vector<int64_t> all_step_schemes() {
+  std::vector<int64_t> k(step_schemes().size());
+  for (std::size_t q = 0; q < k.size(); ++q) k[q] = static_cast<int64_t>(q);
+  return k;
+}
+int64_t step_scheme(const std::string& name) {
+  const auto& s = step_schemes();
+  return static_cast<int64_t>(std::find(s.begin(), s.end(), name) - s.begin());
+}
 
 // The benchmarks' scene: `scheme` on the static droplet with about n particles; null (and the
 // benchmark skipped with the reason) if it does not build.
@@ -174,7 +201,7 @@ double warm_up(Simulation<D>& sim) {
 
 template <int D>
 void BM_Step(benchmark::State& st) {
-  const std::string scheme = kSchemes[st.range(0)];
+  const std::string scheme = step_schemes().at(static_cast<std::size_t>(st.range(0)));
   const long n = st.range(1);
   const int threads = static_cast<int>(st.range(2));
   omp_set_num_threads(threads);
@@ -272,7 +299,7 @@ void round_counters(benchmark::State& st, const std::string& name, const std::ve
 // median of the rounds' ratios is the figure. The iterations are the rounds.
 template <int D>
 void BM_ThreadAlternation(benchmark::State& st) {
-  const std::string scheme = kSchemes[st.range(0)];
+  const std::string scheme = step_schemes().at(static_cast<std::size_t>(st.range(0)));
   omp_set_num_threads(2);
   auto sim = bench_simulation<D>(scheme, st.range(1), st);
   if (!sim) return;
@@ -439,14 +466,14 @@ BENCHMARK(BM_MemoryBandwidth)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kM
 
 // A fixed iteration count above 1e4 particles: Google Benchmark would otherwise call the function
 // twice (a 1-iteration probe, then the real run) and pay the setup twice.
-BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {10000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(12);
-BENCHMARK(BM_Step<2>)->ArgsProduct({{0, 1, 2, 3, 4, 5}, {1000000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(BM_Step<3>)->ArgsProduct({{0, 1}, {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_Step<2>)->ArgsProduct({all_step_schemes(), {10000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Step<2>)->ArgsProduct({all_step_schemes(), {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(12);
+BENCHMARK(BM_Step<2>)->ArgsProduct({all_step_schemes(), {1000000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_Step<3>)->ArgsProduct({{step_scheme("wcsph"), step_scheme("csf")}, {100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 // csf on the static droplet, the target case; one iteration is a round of two segments.
-BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 10000})->Iterations(20)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 100000})->Iterations(8)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ThreadAlternation<2>)->Args({1, 1000000})->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ThreadAlternation<2>)->Args({step_scheme("csf"), 10000})->Iterations(20)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ThreadAlternation<2>)->Args({step_scheme("csf"), 100000})->Iterations(8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ThreadAlternation<2>)->Args({step_scheme("csf"), 1000000})->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 // Flatness against N: rounds of the three sizes, on one and on two threads.
 BENCHMARK(BM_SizeAlternation<2>)->Args({1, 1000000})->Iterations(5)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SizeAlternation<2>)->Args({2, 1000000})->Iterations(5)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -349,8 +349,19 @@ def run(scene, sets, threads, tmp, tag, policy=None):
 
 
 NO_OUTPUT = ["output.vtk=false", "output.every=1e9"]
-# The schemes of bench/bench_main.cpp's BM_Step (kSchemes), in its order.
-STEP_SCHEMES = ["wcsph", "csf", "momentum_conserving", "singularity_removal", "adami_2010", "shadloo_yildiz_2011"]
+
+
+def step_schemes():
+    """The schemes of bench/bench_main.cpp's BM_Step, in its order: wcsph, csf, then the other schemes tagged "seed" by name."""
+    seed = []
+    for f in sorted(glob.glob(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "schemes", "*.json"))):
+        with open(f) as fh:
+            if "seed" in json.load(fh).get("tags", []):
+                seed.append(os.path.splitext(os.path.basename(f))[0])
+    return ["wcsph", "csf"] + [s for s in seed if s != "csf"]
+
+
+STEP_SCHEMES = step_schemes()
 CONFIGS = [(1, None), (2, None), (2, "passive")]  # threads, OMP_WAIT_POLICY
 
 
@@ -434,7 +445,7 @@ def measure(a):
         # The two-thread speedup inside one process: one and two threads alternating every 50 steps.
         alt_sizes = "10000" if a.quick else "10000|100000|1000000" if a.full else "10000|100000"
         groups.append(("two-thread speedup, one and two threads alternating in one process",
-                       rf"^BM_ThreadAlternation<2>/1/({alt_sizes})/", False, None))
+                       rf"^BM_ThreadAlternation<2>/{STEP_SCHEMES.index('csf')}/({alt_sizes})/", False, None))
         if a.full:  # the cost against N inside one process: 1e4, 1e5 and 1e6 in turn
             groups.append(("flat cost, the three sizes alternating in one process, one and two threads",
                            r"^BM_SizeAlternation<2>/", False, None))

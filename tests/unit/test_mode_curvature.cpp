@@ -21,6 +21,8 @@ using meniscus::Index;
 using meniscus::Vec;
 using meniscus::testing::build;
 using meniscus::testing::source_path;
+using meniscus::testing::tagged_schemes;
+using meniscus::json;
 
 // Fit of kappa = kappa_0 + K2 Y over the particles with a curvature.
 struct ModeFit {
@@ -93,21 +95,29 @@ std::pair<double, double> mode_stiffness(const std::string& scene, std::vector<s
   return {(K2[1] - K2[0]) / (2 * eps), kappa0};
 }
 
-// Every scheme with a curvature field, at R/dx = 10 and 20: within 5% of (n^2 - 1)/R = 15 (measured
-// 0.96-1.01 of it); the mean curvature within 2% of 1/R.
+// Every seed scheme with a curvature field (the tensor form has none), at R/dx = 10 and 20: within 5%
+// of (n^2 - 1)/R = 15 (measured 0.96-1.01 of it); the mean curvature within 2% of 1/R.
 TEST(ModeCurvature, DeformedCircleGivesLambsCurvaturePerturbation) {
   const double R = 0.2, exact = 3.0 / R;
   const Vec<2> c(0.5, 0.5);
-  for (const char* scheme : {"csf", "adami_2010", "singularity_removal", "shadloo_yildiz_2011"}) {
+  int tested = 0;
+  for (const std::string& scheme : tagged_schemes("seed")) {
+    const json scene = meniscus::read_json_file(source_path("scenes/oscillating_droplet_linear.json"));
+    if (!build<2>(scene, {"scheme=" + scheme})->store.has("kappa")) {
+      std::printf("[ %s ] no curvature field: left out\n", scheme.c_str());
+      continue;
+    }
+    ++tested;
     for (double dx : {0.02, 0.01}) {
       const auto [k, kappa0] = mode_stiffness<2>("scenes/oscillating_droplet_linear.json",
                                                  {"scheme=" + std::string(scheme), "dx=" + std::to_string(dx)}, R, c);
-      std::printf("[ %s, R/dx = %.0f ] dK2/deps = %.3f (exact %.3f, ratio %.4f), kappa_0 R = %.4f\n", scheme, R / dx, k,
+      std::printf("[ %s, R/dx = %.0f ] dK2/deps = %.3f (exact %.3f, ratio %.4f), kappa_0 R = %.4f\n", scheme.c_str(), R / dx, k,
                   exact, k / exact, kappa0 * R);
       EXPECT_NEAR(k / exact, 1.0, 0.05) << scheme << " at dx = " << dx;
       EXPECT_NEAR(kappa0 * R, 1.0, 0.02) << scheme << " at dx = " << dx;
     }
   }
+  EXPECT_GE(tested, 2) << "the seed schemes with a curvature field";
 }
 
 // The 3D benchmark drop (R/dx = 10, quintic, h = 1.3 dx) with csf and adami_2010: within 3% of

@@ -510,10 +510,10 @@ TEST(SurfaceTensionLaplace, InitialForceJumpConvergesWithTheBandsTails) {
   // alone (csf with extend false, the tensor over reliable normals only) leaves that share out and lands about 0.5% low.
   // adami_2010 (no filter, epsilon_h = 0) needs the matrix-corrected divergence for its curvature instead.
   const double dx = 0.005;
-  for (const char* name : {"csf", "momentum_conserving", "shadloo_yildiz_2011", "adami_2010"}) {
+  for (const std::string& name : kSchemes) {
     const json scheme = meniscus::read_json_file(scheme_file(name));
     const double j = implied_jump_over_laplace(scheme, dx);
-    std::printf("[ static droplet %-26s ] R/dx = 50, t = 0: implied jump / (sigma/R_eq) = %.5f\n", name, j);
+    std::printf("[ static droplet %-26s ] R/dx = 50, t = 0: implied jump / (sigma/R_eq) = %.5f\n", name.c_str(), j);
     EXPECT_NEAR(j, 1.0, 0.003) << name;
   }
   const json csf = with_param(meniscus::read_json_file(scheme_file("csf")), "interface_curvature", "extend", false);
