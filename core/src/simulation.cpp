@@ -18,6 +18,8 @@ StageContext<D> Simulation<D>::context(const Eq& e) {
   c.dt = dt;
   c.h = e.h;
   c.dx = dx;
+  c.use = &e.use;
+  c.label = &e.label;
   return c;
 }
 

@@ -46,8 +46,8 @@ class TransportVelocity : public Equation<D> {
     // with 1/V alike in a light and a heavy phase (PySPH's TVF examples take p_b = rho0 c0^2).
     double c2 = 0;
     if (pb_ < 0) {
-      const auto it = ctx.globals->find("c_sound");
-      const double c0 = it != ctx.globals->end() ? it->second : 0.0;
+      const double* c_sound = ctx.find_global("c_sound");
+      const double c0 = c_sound ? *c_sound : 0.0;
       c2 = factor_ * c0 * c0;
     }
     const std::vector<double>& rho0 = ctx.phases->rho0;

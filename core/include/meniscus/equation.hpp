@@ -7,7 +7,9 @@
 #include <meniscus/phases.hpp>
 #include <meniscus/params.hpp>
 
+#include <algorithm>
 #include <map>
+#include <stdexcept>
 #include <string>
 
 namespace meniscus {
@@ -79,13 +81,28 @@ struct StageContext {
   const Domain<D>* domain;
   std::map<std::string, double>* globals;
   double t = 0, dt = 0, h = 0, dx = 0;
+  const FieldUse* use = nullptr;  // what the running equation declared (fields()): global() checks against it
+  const std::string* label = nullptr;  // "stage/id" of the running equation, for the error
 
   Index n() const { return store->size(); }
   NeighbourRange<D> neighbours(Index i) const { return NeighbourRange<D>(*nl, nl->classes[cls], i); }
   double* scalar(const std::string& f) const { return store->scalar(f); }
   Vec<D>* vector(const std::string& f) const { return store->vector(f); }
   int* integer(const std::string& f) const { return store->integer(f); }
-  double& global(const std::string& g) const { return (*globals)[g]; }
+  // A global scalar the equation declared in fields().global_reads or global_writes; any other name is a
+  // logic error (a misspelt global would otherwise be created silently, and read as 0).
+  double& global(const std::string& g) const {
+    if (use && std::find(use->global_reads.begin(), use->global_reads.end(), g) == use->global_reads.end() &&
+        std::find(use->global_writes.begin(), use->global_writes.end(), g) == use->global_writes.end())
+      throw std::logic_error("equation " + (label ? *label : std::string("?")) + " uses global '" + g +
+                             "', which its fields() does not declare in global_reads or global_writes");
+    return (*globals)[g];
+  }
+  // A global that an earlier stage may have published (c_sound from an EOS), or null: an optional read.
+  const double* find_global(const std::string& g) const {
+    const auto it = globals->find(g);
+    return it == globals->end() ? nullptr : &it->second;
+  }
 };
 
 // for_each_particle(ctx, [&](Index i) { ... }): OpenMP over particles, static schedule (results do

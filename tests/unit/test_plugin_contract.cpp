@@ -1,0 +1,37 @@
+// The plugin contract's checks (issue 36): what a plugin may touch is what it declared.
+#include <meniscus/equation.hpp>
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <stdexcept>
+#include <string>
+
+namespace {
+
+TEST(PluginContract, AGlobalTheEquationDidNotDeclareIsAnErrorAndIsNotCreated) {
+  std::map<std::string, double> globals = {{"c_sound", 20.0}};
+  meniscus::FieldUse use;
+  use.global_writes = {"max_delta_s"};
+  const std::string label = "forces/test_equation";
+  meniscus::StageContext<2> ctx{nullptr, nullptr, 0, nullptr, nullptr, &globals};
+  ctx.use = &use;
+  ctx.label = &label;
+  ctx.global("max_delta_s") = 0.5;
+  EXPECT_EQ(globals.at("max_delta_s"), 0.5);
+  try {
+    ctx.global("max_delta");  // misspelt
+    ADD_FAILURE() << "an undeclared global was accepted";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("forces/test_equation"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'max_delta'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(globals.count("max_delta"), 0u);
+  // An optional read of a global an earlier stage may publish needs no declaration and creates nothing.
+  ASSERT_NE(ctx.find_global("c_sound"), nullptr);
+  EXPECT_EQ(*ctx.find_global("c_sound"), 20.0);
+  EXPECT_EQ(ctx.find_global("c_snd"), nullptr);
+  EXPECT_EQ(globals.count("c_snd"), 0u);
+}
+
+}  // namespace
