@@ -44,7 +44,11 @@ RUNS = [
 ]
 EXTRA = os.path.join(ROOT, "scripts", "results_runs.json")  # further runs added by later issues
 MATRICES = ["seed_interface", "laplace_convergence", "stability", "regularisation", "static_long", "oscillation",
-            "seed_interface_schemes"]
+            "seed_interface_schemes", "background_pressure"]
+PYSPH_ROD = os.path.join(OUT, "pysph_rod")  # scripts/pysph_static_rod.py's results
+# PySPH's equilibrium_rod schemes and the Meniscus scheme of the same method.
+PYSPH_TWINS = [("morris", "csf"), ("adami", "adami_2010"), ("adami_stress", "momentum_conserving"),
+               ("shadloo", "shadloo_yildiz_2011")]
 IMG = os.path.join(ROOT, "docs", "img")
 
 
@@ -261,7 +265,7 @@ def matrix_section(name, mdir, cmd):
         lines.append("")
     if name == "regularisation":
         lines += regularisation_table(cells)
-    if name == "static_long":
+    if name in ("static_long", "background_pressure"):
         lines += verdicts(cells, [("stable to t_end", lambda c, m: c["status"] == "completed"),
                                   ("\\|dp_rel_err\\| <= 1%", lambda c, m: abs(m.get("dp_rel_err", 1)) <= 0.01),
                                   ("spurious_ca_max_late <= 1e-3", lambda c, m: m.get("spurious_ca_max_late", 1) <= 1e-3)])
@@ -294,6 +298,46 @@ def matrix_section(name, mdir, cmd):
             dst = os.path.join(IMG, f"matrix_{name}_{chart}.png")
             shutil.copyfile(src, dst)
             lines += [f"![{name}: {chart}](img/{os.path.basename(dst)})", ""]
+    return lines
+
+
+def pysph_rod_section(bp_dir):
+    """PySPH's equilibrium_rod.py measured like static_droplet, beside the Meniscus scheme of the same method with
+    and without the EOS's background pressure (the background_pressure matrix in bp_dir)."""
+    lines = ["## PySPH's equilibrium rod, measured like static_droplet", "",
+             "PySPH's example pysph/examples/surface_tension/equilibrium_rod.py (Debian python3-pysph) run unchanged to t = 10 "
+             "but for an output every 15 steps, and measured over t in [5, 10] with Meniscus' laplace_pressure metric (dp "
+             "against sigma/R_eq, R_eq from the inner area, particles within 2h of the interface left out) and with PySPH's "
+             "own post-processing (particles with N < 1, against sigma/R = 4). PySPH runs at R/dx = 12.5, quintic, "
+             "h = 1.5 dx, fixed dt = 3.375e-4, from rest at p = 0, and its EOS carries the background pressure "
+             "p0 = rho0 c0^2 = 400. Beside it, the Meniscus scheme of the same method (matrix background_pressure: the "
+             "static droplet at R/dx = 12.5 to t = 10, started at its Laplace pressure) with the shipped EOS "
+             "(eos_p_b = 0) and with PySPH's background pressure (eos_p_b = 400). Signed errors.", ""]
+    cells = {}
+    if os.path.exists(os.path.join(bp_dir, "matrix.json")):
+        for c in json.load(open(os.path.join(bp_dir, "matrix.json")))["cells"]:
+            cells[(c["axes"].get("scheme"), c["axes"].get("constants.eos_p_b"))] = c
+    def ours(scheme, pb):
+        c = cells.get((scheme, pb))
+        if not c or c["status"] != "completed":
+            return "not run" if not c else c["status"], ""
+        m = c["metrics"]
+        return f"{100 * (m['dp'] / m['dp_exact'] - 1):+.2f}%", fmt(m.get("spurious_ca_max_late"))
+    lines += ["| PySPH scheme | PySPH dp vs sigma/R_eq | PySPH's own post-processing vs 4 | PySPH spurious Ca max | Meniscus scheme "
+              "| eos_p_b = 0 | spurious Ca | eos_p_b = 400 | spurious Ca |", "|---" * 9 + "|"]
+    cmds = []
+    for ps, ms in PYSPH_TWINS:
+        f = os.path.join(PYSPH_ROD, ps + ".json")
+        if os.path.exists(f):
+            r = json.load(open(f))
+            theirs = [f"{100 * r['dp_signed_err']:+.2f}%", f"{100 * r['dp_pysph_rel_err']:+.2f}%", fmt(r["spurious_ca_max_late"])]
+            cmds.append(f"- {ps} (PySPH {r['pysph_version']}, {r['date']}, {r['host']}): `{r['command']}`")
+        else:
+            theirs = ["not run", "", ""]
+        lines.append(f"| {ps} | " + " | ".join(theirs) + f" | {ms} | " + " | ".join(ours(ms, 0)) + " | " + " | ".join(ours(ms, 400)) + " |")
+    lines += ["", "PySPH commands (then `/usr/bin/python3 scripts/pysph_static_rod.py --reuse --scheme ...` measures them):", ""]
+    lines += cmds or ["- none run"]
+    lines.append("")
     return lines
 
 
@@ -521,6 +565,9 @@ def main():
     elif a.keep and "matrices" in kept_parts:
         lines += kept_parts["matrices"]
         kept.append("matrices")
+    if os.path.isdir(PYSPH_ROD):
+        bp = os.path.join(a.matrices_from, "background_pressure") if a.matrices_from else os.path.join(OUT, "matrix_background_pressure")
+        lines += pysph_rod_section(bp)
     if a.keep and a.no_bench and "bench" in kept_parts:
         lines += kept_parts["bench"]
         kept.append("bench")
