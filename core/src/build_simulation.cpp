@@ -603,7 +603,7 @@ class SceneBuilder {
     for (double hc : class_h) S_.nl.classes.push_back({hc, S_.kernel->support_factor() * hc, {}, {}, {}});
     S_.class_used.assign(class_h.size(), false);
     for (auto& e : S_.equations)
-      if (e.eq->uses_neighbours()) S_.class_used[e.cls] = true;
+      if (e.eq->needs_kernel_values()) S_.class_used[e.cls] = true;
   }
 
   // A support wider than half a periodic box would meet a particle's own image: blame the equation

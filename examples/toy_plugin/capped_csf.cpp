@@ -32,7 +32,7 @@ class CappedCsfForce : public meniscus::Equation<D> {
     u.accumulates = {meniscus::V("acc")};
     return u;
   }
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
 
   void setup(const meniscus::SetupContext& s) override {
     h_ = s.h;

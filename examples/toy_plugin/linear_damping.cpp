@@ -22,7 +22,7 @@ class LinearDamping : public meniscus::Equation<D> {
     u.accumulates = {meniscus::V("acc")};
     return u;
   }
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
 
   void run(const meniscus::StageContext<D>& ctx) override {
     const meniscus::Vec<D>* v = ctx.vector("v");

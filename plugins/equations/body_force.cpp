@@ -44,7 +44,7 @@ class BodyForce : public Equation<D> {
     if (given_.empty()) g_ = s.gravity.empty() ? Vec<D>::Zero() : dimension_vector<D>(s.gravity, "/gravity", "the scene's gravity");
   }
 
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
 
   void run(const StageContext<D>& ctx) override {
     Vec<D>* acc = ctx.vector("acc");

@@ -67,7 +67,7 @@ class EquationOfState : public Equation<D> {
     return u;
   }
   void setup(const SetupContext& s) override { h_ = s.h; }
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
   double dt_limit(const StageContext<D>& ctx) const override {
     return acoustic_dt_limit(ctx, smoothing_length(h_, ctx.h), c0_);
   }

@@ -26,7 +26,7 @@ class Colour : public Equation<D> {
     return u;
   }
 
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
 
   void run(const StageContext<D>& ctx) override {
     const int* phase = ctx.integer("phase");

@@ -35,7 +35,7 @@ class CsfForce : public Equation<D> {
     h_ = s.h;
     jump_ = colour_jump(*s.phases);
   }
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
 
   void run(const StageContext<D>& ctx) override {
     particle_sigma(ctx, sigma_);

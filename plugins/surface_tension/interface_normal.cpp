@@ -115,7 +115,7 @@ class UnitNormal : public Equation<D> {
   }
 
   void setup(const SetupContext& s) override { h_ = s.h; }
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
 
   void run(const StageContext<D>& ctx) override {
     const double eps = epsilon_h_ / smoothing_length(h_, ctx.h);

@@ -27,7 +27,7 @@ class MaxDeltaS : public Equation<D> {
     return u;
   }
 
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
 
   void run(const StageContext<D>& ctx) override {
     const double* delta = ctx.scalar("delta_s");

@@ -193,7 +193,7 @@ class Sy11SurfaceForce : public Equation<D> {
   }
 
   void setup(const SetupContext& s) override { h_ = s.h; }
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
 
   void run(const StageContext<D>& ctx) override {
     particle_sigma(ctx, sigma_);

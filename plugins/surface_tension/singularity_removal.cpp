@@ -42,7 +42,7 @@ class SingularityPressure : public Equation<D> {
   }
 
   void setup(const SetupContext& s) override { inv_jump_ = 1.0 / colour_jump(*s.phases); }
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
 
   void run(const StageContext<D>& ctx) override {
     particle_sigma(ctx, sigma_);

@@ -30,7 +30,7 @@ class VelocityDamping : public Equation<D> {
     u.accumulates = {V("acc")};
     return u;
   }
-  bool uses_neighbours() const override { return false; }
+  bool needs_kernel_values() const override { return false; }
   void run(const StageContext<D>& ctx) override {
     if (!(gamma_ > 0) || ctx.t >= t_end_) return;
     const Vec<D>* v = ctx.vector("v");

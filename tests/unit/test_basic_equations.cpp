@@ -462,7 +462,7 @@ TEST(BasicEq, EquationsOfState) {
   for (Index i = 0; i < b->n(); ++i) vmax = std::max(vmax, v[i].norm());
 
   auto iso = make_eq(*b, "eos_isothermal", {{"c0", c0}});
-  EXPECT_FALSE(iso->uses_neighbours());
+  EXPECT_FALSE(iso->needs_kernel_values());
   evaluate(*b, *iso);
   const double* p = b->store.scalar("p");
   for (Index i = 0; i < b->n(); ++i)
@@ -499,7 +499,7 @@ TEST(BasicEq, BodyForce) {
   s.v_noise = 1.0;
   auto b = make_bed(s);
   auto scene_g = make_eq(*b, "body_force");
-  EXPECT_FALSE(scene_g->uses_neighbours());
+  EXPECT_FALSE(scene_g->needs_kernel_values());
   evaluate(*b, *scene_g);
   const Vec2* acc = b->store.vector("acc");
   for (Index i = 0; i < b->n(); ++i) ASSERT_TRUE(acc[i] == Vec2(0.0, -9.81)) << i;

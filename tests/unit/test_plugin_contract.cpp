@@ -35,3 +35,24 @@ TEST(PluginContract, AGlobalTheEquationDidNotDeclareIsAnErrorAndIsNotCreated) {
 }
 
 }  // namespace
+
+namespace {
+
+// A plugin written against the flag's former name, uses_neighbours(), still tells the core that it needs no
+// kernel values; one that overrides neither needs them.
+struct LegacyPass : meniscus::Equation<2> {
+  meniscus::FieldUse fields() const override { return {}; }
+  void run(const meniscus::StageContext<2>&) override {}
+  bool uses_neighbours() const override { return false; }
+};
+struct PairPass : meniscus::Equation<2> {
+  meniscus::FieldUse fields() const override { return {}; }
+  void run(const meniscus::StageContext<2>&) override {}
+};
+
+TEST(PluginContract, TheFormerFlagNameStillSaysNoKernelValues) {
+  EXPECT_FALSE(LegacyPass().needs_kernel_values());
+  EXPECT_TRUE(PairPass().needs_kernel_values());
+}
+
+}  // namespace

@@ -133,7 +133,11 @@ class Equation {
   virtual void run(const StageContext<D>& ctx) = 0;
   // The largest stable time step this equation allows in the current state (kInf if none).
   virtual double dt_limit(const StageContext<D>&) const { return kInf; }
-  // Does run() use the neighbour list? (per-particle updates and reductions do not).
+  // Does run() read the kernel values (w, f = (dW/dr)/r) of its smoothing-length class? False for
+  // per-particle updates and reductions, and for passes that walk only the pairs' j and r (csf_force's
+  // per-particle sigma): the core then fills no kernel values for a class that no equation needs.
+  virtual bool needs_kernel_values() const { return uses_neighbours(); }
+  // The former name of needs_kernel_values(), still honoured for plugins written against it.
   virtual bool uses_neighbours() const { return true; }
 };
 
