@@ -335,6 +335,16 @@ def pysph_rod_section(bp_dir):
         else:
             theirs = ["not run", "", ""]
         lines.append(f"| {ps} | " + " | ".join(theirs) + f" | {ms} | " + " | ".join(ours(ms, 0)) + " | " + " | ".join(ours(ms, 400)) + " |")
+    shifts = []
+    for _, ms in PYSPH_TWINS:
+        a0, a1 = cells.get((ms, 0)), cells.get((ms, 400))
+        if a0 and a1 and a0["status"] == a1["status"] == "completed":
+            e0 = a0["metrics"]["dp"] / a0["metrics"]["dp_exact"] - 1
+            e1 = a1["metrics"]["dp"] / a1["metrics"]["dp_exact"] - 1
+            shifts.append(f"{ms} {100 * (e1 - e0):+.2f}")
+    if shifts:
+        lines += ["", "The background pressure moves the signed dp error by (percentage points): " + ", ".join(shifts) +
+                  ": a shift of either sign, not a correction that every scheme shares."]
     lines += ["", "PySPH commands (then `/usr/bin/python3 scripts/pysph_static_rod.py --reuse --scheme ...` measures them):", ""]
     lines += cmds or ["- none run"]
     lines.append("")
