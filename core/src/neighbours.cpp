@@ -113,8 +113,8 @@ struct SelectConsts {
 // The pairs inside the radius are compressed in a register and stored full width, as the scalar
 // loop writes every candidate: the slots past them are overwritten by the next store or lie in the
 // row's unused room. Near the end of the chunk's room (`limit`, where the next chunk's rows start,
-// written by another thread) the store is masked to exactly the pairs. (A compress straight to
-// memory is slow on some CPUs; masked stores everywhere cost 15% at 1e5 particles.)
+// written by another thread) the store is masked to exactly the pairs (a compress straight to memory
+// is slow on some CPUs: docs/performance-notes.md).
 //
 // `vtotal` is the Verlet list's size: every entry below it is a particle index (build() leaves no
 // gaps), so eight indices read from k on are safe to load positions with while k + 8 <= vtotal.
@@ -137,21 +137,15 @@ template <int D, bool Banded = false>
   for (Index k = kb; k < ke; k += 8) {
     const Index left = ke - k;
     const __mmask8 valid = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
-    // The Verlet list streams from L3 or memory (the passes between two selects evict it), and
-    // waiting on it was a third of this loop (perf): fetch 1 kB ahead. 12% of a CSF step at 1e4.
+    // The Verlet list streams from L3 or memory (the passes between two selects evict it): fetch 1 kB ahead.
     _mm_prefetch(reinterpret_cast<const char*>(vj + k + 256), _MM_HINT_T0);
     const __m256i jj = _mm256_maskz_loadu_epi32(valid, vj + k);
     __m512d xs[D];
-    // Eight plain loads of one position each, then the lanes sorted into x, y (, z): plain loads
-    // keep more misses in flight than a gather does once the positions outgrow the L2 cache (2D,
-    // 1e5 particles and up), and in 3D three gathers made this loop twice as slow (Zen 5, 1e5
-    // particles: 850 -> 440 ns per particle). The indices are read from the list itself (a copy
-    // through the stack cost 10% of select): lanes past the row read the next row's particles,
-    // masked off below; only the list's last eight entries go through the masked copy (its zero
-    // lanes read x[0]). The positions, not the index stream, are what this loop waits on: with the
-    // position loads taken out (every candidate kept) select took about 40% less time, while j - i
-    // in 16 bits (half the Verlet bytes; a 32-bit fallback for the 2% of rows that need it) left it
-    // as fast as before (BM_NeighbourSelect, 1e5 particles, Xeon 2.6 GHz).
+    // Eight plain loads of one position each, then the lanes sorted into x, y (, z): plain loads keep
+    // more misses in flight than a gather. The indices are read from the list itself: lanes past the
+    // row read the next row's particles, masked off below; only the list's last eight entries go
+    // through the masked copy (its zero lanes read x[0]). This loop waits on the positions, not on the
+    // index stream (docs/performance-notes.md).
     alignas(32) Index jv[8];
     const Index* jp = vj + k;
     if (k + 8 > vtotal) {
@@ -209,15 +203,8 @@ template <int D, bool Banded = false>
     const __mmask8 head = static_cast<__mmask8>((1u << c) - 1u);
     const __m256i jin = _mm256_maskz_compress_epi32(in, jj);
     // r itself (the square root is exact-rounded, the same as the scalar sweep's): taken here, while
-    // the vector is in a register, it saves the sweep's second pass over the pairs. The root is about
-    // a third of select (a second one per group added 0.038 to 0.11 us per particle-step, wcsph,
-    // 1e5 particles, Xeon 2.6 GHz), yet no alternative measured there was faster: the roots put off
-    // to a dense sweep per row (slower; its loads straddle the compress stores, probably defeating
-    // store forwarding), two 256-bit roots (no faster), and an exactly rounded root from vrsqrt14pd,
-    // Newton steps and FMA residuals (identical to it on 3e9 test values, but the select 40% slower).
-    // Nor is the root cheaper in the fused kernel fill (r^2 stored here, the root taken per pair in
-    // the kernel's batch loop): that loop is bound by the divider already (the quintic's division
-    // by q), so neighbours + kernel did not fall; only the time moved from one timer to the other.
+    // the vector is in a register, it saves the sweep's second pass over the pairs; the alternatives
+    // tried were slower (docs/performance-notes.md).
     const __m512d r2in = _mm512_sqrt_pd(_mm512_maskz_compress_pd(in, r2));
     if (w + 8 <= limit) {
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(oj + w), jin);
@@ -260,8 +247,7 @@ template <int D>
       xs[1] = _mm512_permutex2var_pd(a, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), b);
     } else {
       // 24 consecutive doubles in three loads (masked to the 3 x left that exist), then every third
-      // lane: x from lanes 0, 3, .., 21, y from 1, 4, .., 22, z from 2, 5, .., 23 (three gathers
-      // instead were the slower form on Zen 5, as in select()).
+      // lane: x from lanes 0, 3, .., 21, y from 1, 4, .., 22, z from 2, 5, .., 23 (not gathers, as in select()).
       const double* const p = xb + 3 * static_cast<std::ptrdiff_t>(s);
       const unsigned m = left >= 8 ? 0xFFFFFFu : (1u << (3 * left)) - 1u;
       const __m512d a = _mm512_maskz_loadu_pd(static_cast<__mmask8>(m), p);

@@ -49,10 +49,8 @@ void Simulation<D>::refresh_neighbours() {
     if (!rebuild) {
       // Pairs can only enter the support once some particle has moved half the skin.
       const double limit2 = std::pow(0.5 * skin * support_radius, 2);
-      // The largest displacement since the build, by minimum image, from plain arrays: the loop
-      // vectorises (through Domain::separation on Vec<D> it took one particle at a time, with
-      // branches, 2% of a wcsph step). Only the rebuild schedule depends
-      // on it, not the pairs.
+      // The largest displacement since the build, by minimum image, from plain arrays so that the loop
+      // vectorises. Only the rebuild schedule depends on it, not the pairs.
       static_assert(sizeof(Vec<D>) == D * sizeof(double), "positions must be D packed doubles");
       const double* const xa = x[0].data();
       const double* const xb = x_built[0].data();

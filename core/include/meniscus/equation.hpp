@@ -50,9 +50,7 @@ class NeighbourRange {
     const NeighbourRange* r;
     Index k;
     PairView<D> operator*() const {
-      // j as stored, 32 bits: 16-bit offsets from i (a wide fallback for the 1-2% of rows across the
-      // Morton curve's large jumps) made the pair loops slower, with or without a branch per pair;
-      // perf puts the pressure loop's time after the load of f and the summing FMA, not on j.
+      // j as stored, 32 bits: narrower offsets made the pair loops slower (docs/performance-notes.md).
       const Index j = r->nl_.j[k];
       const Vec<D> d = r->xi_ - r->nl_.x[j];
       return {j, r->wrap_ ? r->image_.apply(d, r->wrap_) : d, r->nl_.r[k], r->c_.w[k], r->c_.f[k]};

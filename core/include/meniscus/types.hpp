@@ -56,10 +56,8 @@ struct Domain {
     // apply() on the axes in the bit mask `axes` only (bit k: axis k), the others left as they are,
     // which is what apply() does to them whenever |d_k| <= L_k/2 (NeighbourList::wrap: a row whose
     // particle is out of reach of an axis's faces has every pair within half a box on that axis).
-    // In 3D a row near one face pays for one axis instead of three; the minimum image was a fifth
-    // of the 3D pair loops, where 43% of the rows at 1e5 particles lie near a face. 2D keeps the
-    // blend over both axes: one compare and one blend on d's register whatever the mask (a branch
-    // per axis was not measured there).
+    // In 3D a row near one face pays for one axis instead of three; 2D keeps the blend over both axes,
+    // one compare and one blend whatever the mask (docs/performance-notes.md).
     Vec<D> apply(const Vec<D>& d, unsigned axes) const {
       if constexpr (D == 2) {
         return apply(d);
