@@ -531,6 +531,19 @@ TEST(SurfaceTensionLaplace, InitialForceJumpConvergesWithTheBandsTails) {
   EXPECT_GT(j_adami_scalar, 1.005);
 }
 
+TEST(SurfaceTensionLaplace, InitialForceJumpErrorFallsWithResolution) {
+  // The force-implied jump on the lattice carries the smoothed band's (h/R)^2 bias: for every seed scheme
+  // its error at R/dx = 25 must be below that at R/dx = 12.5 (the reference setup's resolution, where
+  // csf is about 1.7% high and PySPH's CSF on the same lattice 1.3%).
+  for (const std::string& name : kSchemes) {
+    const json scheme = meniscus::read_json_file(scheme_file(name));
+    const double coarse = implied_jump_over_laplace(scheme, 0.02), fine = implied_jump_over_laplace(scheme, 0.01);
+    std::printf("[ static droplet %-26s ] t = 0: implied jump / (sigma/R_eq) = %.5f at R/dx = 12.5, %.5f at 25\n", name.c_str(),
+                coarse, fine);
+    EXPECT_LT(std::abs(fine - 1), std::abs(coarse - 1)) << name;
+  }
+}
+
 TEST(SurfaceTensionLaplace, StaticDropletPressureJump) {
   // st_static_droplet.json (R = 0.25, sigma = 1, c0 = 20, tf = 0.3): the pressure jump oscillates with the drop's acoustic
   // modes, so it is averaged over 0.1 <= t <= 0.3 (every 10th step). The plain tensor form is left out to save time (its
