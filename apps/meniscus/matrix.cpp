@@ -8,6 +8,7 @@
 #include <meniscus/params.hpp>
 #include <meniscus/run.hpp>
 #include <meniscus/scene.hpp>
+#include <meniscus/signals.hpp>
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -35,8 +36,6 @@ namespace fs = std::filesystem;
 namespace meniscus {
 namespace {
 
-std::atomic<int> g_matrix_signal{0};
-extern "C" void on_matrix_signal(int s) { g_matrix_signal = s; }
 
 struct Axis {
   std::string path;   // dotted scene path, or a bundle axis whose values carry their own sets
@@ -530,11 +529,10 @@ class CellPool {
 
   // Returns whether a signal stopped the matrix.
   bool run() {
-    auto old_int = std::signal(SIGINT, on_matrix_signal);
-    auto old_term = std::signal(SIGTERM, on_matrix_signal);
+    StopSignals stop;
     auto last_print = t0_;
     while ((!stopping_ && next_ < queue_.size()) || !running_.empty()) {
-      if (g_matrix_signal && !stopping_) {
+      if (StopSignals::received() && !stopping_) {
         stopping_ = true;
         spdlog::warn("{}: stopping: the running cells checkpoint and stop; `--resume` continues", m_.name);
         for (auto& r : running_) kill(r.pid, SIGINT);
@@ -551,8 +549,6 @@ class CellPool {
       if (!running_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     if (tty_) fmt::print(stderr, "\r{:<100}\r", "");
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
     return stopping_;
   }
 
@@ -686,7 +682,7 @@ int run_matrix(const MatrixOptions& opt) {
   std::string cs;
   for (auto& [k, v] : counts) cs += fmt::format("{}{} {}", cs.empty() ? "" : ", ", v, k);
   fmt::print("{}: {} cells: {} in {:.1f} s -> {}/matrix.csv\n", m.name, m.cells.size(), cs, pool.elapsed_s(), adir);
-  if (stopped) return g_matrix_signal == SIGINT ? 130 : 143;
+  if (stopped) return StopSignals::exit_code();
   if (opt.charts) make_charts(dir);
   return 0;
 }

@@ -4,13 +4,13 @@
 #include <meniscus/output.hpp>
 #include <meniscus/registry.hpp>
 #include <meniscus/run.hpp>
+#include <meniscus/signals.hpp>
 #include <meniscus/simulation.hpp>
 
 #include <omp.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -27,8 +27,6 @@ namespace meniscus {
 
 namespace {
 
-std::atomic<int> g_signal{0};
-extern "C" void on_signal(int s) { g_signal = s; }
 
 struct Health {
   double max_speed_over_c = 1.0;     // speed above this many sound speeds is unstable (0: off)
@@ -255,8 +253,7 @@ class Runner {
     if (const std::string busy = busy_warning(machine_load(threads_), threads_); !busy.empty()) spdlog::warn("{}", busy);
     open_tables();
     t_start_ = std::chrono::steady_clock::now();
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    StopSignals stop;
     start();
     step_loop();
     finish();
@@ -562,10 +559,10 @@ class Runner {
         write_checkpoint(ckpt_, sim);
         while (next_ckpt <= sim.t + eps_t) next_ckpt += opt_.checkpoint_every;
       }
-      if (g_signal) {
+      if (StopSignals::received()) {
         status_ = "interrupted";
-        reason_ = g_signal == SIGINT ? "SIGINT" : "SIGTERM";
-        exit_code_ = g_signal == SIGINT ? 130 : 143;
+        reason_ = StopSignals::name();
+        exit_code_ = StopSignals::exit_code();
         write_checkpoint(ckpt_, sim);
         break;
       }
