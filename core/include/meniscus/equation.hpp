@@ -70,6 +70,34 @@ class NeighbourRange {
   typename Domain<D>::Image image_;
 };
 
+// The pairs of row i as (j, r) only, for a pass that needs no kernel values and no rij (the
+// nearest other phase of particle_sigma): the row of the equation's class, self first.
+template <int D>
+class PairRange {
+ public:
+  struct Pair {
+    Index j;
+    double r;
+  };
+  PairRange(const NeighbourList<D>& nl, std::size_t cls, Index i) : nl_(nl), b_(nl.offsets[i]), e_(nl.end(i, cls)) {}
+  struct iterator {
+    const NeighbourList<D>* nl;
+    Index k;
+    Pair operator*() const { return {nl->j[k], nl->r[k]}; }
+    iterator& operator++() {
+      ++k;
+      return *this;
+    }
+    bool operator!=(const iterator& o) const { return k != o.k; }
+  };
+  iterator begin() const { return {&nl_, b_}; }
+  iterator end() const { return {&nl_, e_}; }
+
+ private:
+  const NeighbourList<D>& nl_;
+  Index b_, e_;
+};
+
 template <int D>
 struct StageContext {
   ParticleStore<D>* store;
@@ -84,6 +112,8 @@ struct StageContext {
 
   Index n() const { return store->size(); }
   NeighbourRange<D> neighbours(Index i) const { return NeighbourRange<D>(*nl, nl->classes[cls], i); }
+  PairRange<D> pairs(Index i) const { return PairRange<D>(*nl, cls, i); }
+  double support() const { return nl->classes[cls].support; }  // the kernel support radius of this class
   double* scalar(const std::string& f) const { return store->scalar(f); }
   Vec<D>* vector(const std::string& f) const { return store->vector(f); }
   int* integer(const std::string& f) const { return store->integer(f); }

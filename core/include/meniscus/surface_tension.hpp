@@ -134,18 +134,16 @@ void particle_sigma(const StageContext<D>& ctx, std::vector<double>& out) {
     return;
   }
   const int* phase = ctx.integer("phase");
-  const NeighbourList<D>& nl = *ctx.nl;
-  const double support = nl.classes[ctx.cls].support;
+  const double support = ctx.support();
   double* o = out.data();
   for_each_particle(n, [&](Index i) {
     const int pa = phase[i];
     double rmin = support, s = 0.0;
     // sigma_a = sigma(phase_a, phase of the nearest b with phase_b != phase_a)
-    for (Index k = nl.offsets[i], ke = nl.end(i, ctx.cls); k < ke; ++k) {
-      const Index j = nl.j[k];
-      if (phase[j] != pa && nl.r[k] < rmin) {
-        rmin = nl.r[k];
-        s = ph.sigma_of(pa, phase[j]);
+    for (const auto q : ctx.pairs(i)) {
+      if (phase[q.j] != pa && q.r < rmin) {
+        rmin = q.r;
+        s = ph.sigma_of(pa, phase[q.j]);
       }
     }
     o[i] = s;
