@@ -11,7 +11,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
 #include <map>
 #include <memory>
 #include <random>
@@ -129,20 +128,12 @@ void BM_NeighbourSelect(benchmark::State& st) {
   st.counters["ns_per_particle"] = benchmark::Counter(1e-9 * xs.size(), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
-// One full time step of a scheme on a static droplet (R = 0.25 in a periodic unit box; quintic
-// spline, h = 1.3 dx): us per particle-step, plus the share of the step spent in each part.
-// The schemes: wcsph (no surface tension), csf (the target case: index 1, as README's filters say), then
+// The schemes of BM_Step: wcsph (no surface tension), csf (the target case: index 1, as README's filters say), then
 // every other scheme in schemes/ tagged "seed", by name, so that a new seed scheme is benchmarked
 // without editing this file. The benchmark's label names the scheme.
 const std::vector<std::string>& step_schemes() {
   static const std::vector<std::string> names = [] {
-    std::vector<std::string> seed;
-    for (const auto& e : std::filesystem::directory_iterator(std::string(MENISCUS_SOURCE_DIR) + "/schemes")) {
-      if (e.path().extension() != ".json") continue;
-      const json tags = read_json_file(e.path().string()).value("tags", json::array());
-      if (std::find(tags.begin(), tags.end(), "seed") != tags.end()) seed.push_back(e.path().stem().string());
-    }
-    std::sort(seed.begin(), seed.end());
+    std::vector<std::string> seed = tagged_schemes(std::string(MENISCUS_SOURCE_DIR) + "/schemes", "seed");
     seed.erase(std::remove(seed.begin(), seed.end(), "csf"), seed.end());
     seed.insert(seed.begin(), {"wcsph", "csf"});
     return seed;
@@ -199,6 +190,8 @@ double warm_up(Simulation<D>& sim) {
   return dt;
 }
 
+// One full time step of a scheme on a static droplet (R = 0.25 in a periodic unit box; quintic
+// spline, h = 1.3 dx): us per particle-step, plus the share of the step spent in each part.
 template <int D>
 void BM_Step(benchmark::State& st) {
   const std::string scheme = step_schemes().at(static_cast<std::size_t>(st.range(0)));

@@ -1,3 +1,5 @@
+#include "scene_input.hpp"
+
 #include <meniscus/error.hpp>
 #include <meniscus/registry.hpp>
 #include <meniscus/scene.hpp>
@@ -99,6 +101,17 @@ std::string default_scene_path() {
   return "scenes/square_droplet.json";
 }
 
+std::vector<std::string> tagged_schemes(const std::string& dir, const std::string& tag) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".json") continue;
+    const json tags = read_json_file(e.path().string()).value("tags", json::array());
+    if (std::find(tags.begin(), tags.end(), tag) != tags.end()) out.push_back(e.path().stem().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 static json parse_value(const std::string& s, const std::string& file, const std::string& path) {
   try {
     return json::parse(s);
@@ -169,10 +182,8 @@ void apply_set(json& doc, const std::string& assignment, const std::string& file
     } else {
       if (node->is_null()) *node = json::object();
       else if (!node->is_object()) {
-        std::string d = node->dump();
-        if (d.size() > 60) d = d.substr(0, 57) + "...";
         throw InputError(file, pointer, "an object or array at " + parent + " to descend into (for '" + key + "')",
-                         std::string(node->type_name()) + " " + d);
+                         detail::dump_short(*node));
       }
       node = &(*node)[key];
     }

@@ -24,16 +24,7 @@ inline std::string source_path(const std::string& rel) { return std::string(MENI
 // The schemes in schemes/ that carry `tag` in their "tags" (sorted by name): tests enumerate the seed
 // schemes this way, so a new scheme tagged "seed" is tested without editing them.
 inline std::vector<std::string> tagged_schemes(const std::string& tag) {
-  std::vector<std::string> out;
-  for (const auto& e : std::filesystem::directory_iterator(source_path("schemes"))) {
-    if (e.path().extension() != ".json") continue;
-    std::ifstream in(e.path());
-    const json s = json::parse(in);
-    const json tags = s.value("tags", json::array());
-    if (std::find(tags.begin(), tags.end(), tag) != tags.end()) out.push_back(e.path().stem().string());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
+  return meniscus::tagged_schemes(source_path("schemes"), tag);
 }
 
 // Scratch space for test output: $TEST_TMPDIR when set, else test_tmp/ in this build tree, so that two

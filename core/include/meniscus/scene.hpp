@@ -28,6 +28,9 @@ void apply_set(json& doc, const std::string& assignment, const std::string& file
 std::vector<std::string> data_dirs();
 // The scene the CLI runs when given none.
 std::string default_scene_path();
+// The schemes in `dir` (a schemes/ folder) whose "tags" hold `tag`, by file stem, sorted: how tests,
+// benchmarks and reports pick schemes without a list of names of their own.
+std::vector<std::string> tagged_schemes(const std::string& dir, const std::string& tag);
 
 // Parameter tables of the scene and scheme files themselves (drive validation and the schema).
 const std::vector<ParamSpec>& scene_keys();
