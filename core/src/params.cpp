@@ -1,3 +1,5 @@
+#include "scene_input.hpp"
+
 #include <meniscus/error.hpp>
 #include <meniscus/params.hpp>
 
@@ -18,12 +20,6 @@ const char* to_string(ParamType t) {
     case ParamType::Any: return "any JSON value";
   }
   return "?";
-}
-
-static std::string short_dump(const json& v) {
-  std::string s = v.dump();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return std::string(v.type_name()) + " " + s;
 }
 
 // A key as one JSON pointer token (RFC 6901: "~" is "~0", "/" is "~1").
@@ -52,7 +48,7 @@ static bool type_ok(ParamType t, const json& v) {
 
 Params validate_params(const std::vector<ParamSpec>& specs, const json& given, const std::string& file,
                        const std::string& pointer, const std::vector<std::string>& passthrough) {
-  if (!given.is_object()) throw InputError(file, pointer, "an object of parameters", short_dump(given));
+  if (!given.is_object()) throw InputError(file, pointer, "an object of parameters", detail::dump_short(given));
   std::vector<std::string> names;
   for (auto& s : specs) names.push_back(s.name);
   for (auto it = given.begin(); it != given.end(); ++it) {
@@ -74,14 +70,14 @@ Params validate_params(const std::vector<ParamSpec>& specs, const json& given, c
       continue;
     }
     const json& v = given.at(s.name);
-    if (!type_ok(s.type, v)) throw InputError(file, ptr, to_string(s.type), short_dump(v));
+    if (!type_ok(s.type, v)) throw InputError(file, ptr, to_string(s.type), detail::dump_short(v));
     if (s.type == ParamType::Number || s.type == ParamType::Integer) {
       const double x = v.get<double>();
-      if (!std::isfinite(x)) throw InputError(file, ptr, "a finite number", short_dump(v));
+      if (!std::isfinite(x)) throw InputError(file, ptr, "a finite number", detail::dump_short(v));
       // Integers are read as int: a larger magnitude would not convert.
       if (s.type == ParamType::Integer && (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max()))
         throw InputError(file, ptr, fmt::format("an integer between {} and {}", std::numeric_limits<int>::min(),
-                                                std::numeric_limits<int>::max()), short_dump(v));
+                                                std::numeric_limits<int>::max()), detail::dump_short(v));
       if (s.min && (s.min_exclusive ? x <= *s.min : x < *s.min))
         throw InputError(file, ptr, fmt::format("a value {} {}", s.min_exclusive ? ">" : ">=", *s.min), fmt::format("{}", x));
       if (s.max && x > *s.max) throw InputError(file, ptr, fmt::format("a value <= {}", *s.max), fmt::format("{}", x));

@@ -1,6 +1,7 @@
 #pragma once
-// Helpers of the scene loader (core-internal): JSON checks that throw located InputErrors, and the
-// region shapes, a table of {name, doc, read, contains} that the loader validates and paints with.
+// Helpers of the scene loader (core-internal): JSON checks that throw located InputErrors (dump_short
+// is also what params.cpp and scene.cpp show of a wrong value), and the region shapes, a table of
+// {name, doc, read, contains} that the loader validates and paints with.
 #include <meniscus/error.hpp>
 #include <meniscus/params.hpp>
 #include <meniscus/types.hpp>
