@@ -504,8 +504,7 @@ int write_plan(const Matrix& m, const std::string& dir, const std::string& adir,
 
 // Never more threads at once than the cores this process may use: oversubscribed OpenMP runs wait on
 // each other's barriers and slow many-fold (issue 37), where queueing the cells costs nothing.
-int job_count(Matrix& m, const MatrixOptions& opt) {
-  const int cores = usable_cores();
+int job_count(Matrix& m, const MatrixOptions& opt, int cores) {
   if (m.threads_per_cell > cores) {
     spdlog::warn("{}: threads_per_cell {} is more than the {} cores this process may use: each cell runs {} threads",
                  m.name, m.threads_per_cell, cores, cores);
@@ -667,8 +666,8 @@ int run_matrix(const MatrixOptions& opt) {
       queue.push_back(i);
     }
   }
-  const int jobs = job_count(m, opt);
   const int cores = usable_cores();
+  const int jobs = job_count(m, opt, cores);
   spdlog::info("{}: {} cells ({} to run{}), {} job{} x {} thread{} on {} core{}, scene {} -> {}", m.name, m.cells.size(),
                queue.size(), skipped ? fmt::format(", {} complete already", skipped) : "", jobs, jobs == 1 ? "" : "s",
                m.threads_per_cell, m.threads_per_cell == 1 ? "" : "s", cores, cores == 1 ? "" : "s", m.scene, adir);

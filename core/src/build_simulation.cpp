@@ -108,9 +108,9 @@ class SceneBuilder {
     read_surface_tension();
     read_walls();
     read_kernel();
-    read_scheme();
+    const json integrator = read_scheme();
     check_dataflow();
-    read_integrator();
+    read_integrator(integrator);
     read_metrics();
     read_time_and_neighbours();
     size_neighbour_search();
@@ -319,7 +319,9 @@ class SceneBuilder {
       throw InputError(file, "/gravity", fmt::format("an array of {} numbers (or empty)", D), dump_short(top.raw("gravity")));
   }
 
-  void read_scheme() {
+  // The scheme's name, constants and stages (its equations built); returns its "integrator" as given,
+  // which is read once the dataflow check has found the fields to integrate.
+  json read_scheme() {
     const json& scheme_json = top.raw("scheme");
     if (!scheme_json.is_object()) throw InputError(file, "/scheme", "a scheme object or name", dump_short(scheme_json));
     Params sch = validate_params(scheme_keys(), scheme_json, sfile, sbase);
@@ -353,7 +355,7 @@ class SceneBuilder {
       rstages.push_back(rs);
     }
     rscheme["stages"] = rstages;
-    rscheme_integrator_ = sch.raw("integrator");
+    return sch.raw("integrator");
   }
 
   // One equation of stage `sname` at `eptr`: added to the simulation unless "enabled" is false;
@@ -496,10 +498,10 @@ class SceneBuilder {
     }
   }
 
-  void read_integrator() {
+  void read_integrator(const json& integrator) {
     const std::string iptr = sbase + "/integrator";
-    auto [id, given] = plugin_ref(rscheme_integrator_, sfile, iptr);
-    const auto& e = reg.get(PluginKind::Integrator, id, sfile, rscheme_integrator_.is_string() ? iptr : iptr + "/type");
+    auto [id, given] = plugin_ref(integrator, sfile, iptr);
+    const auto& e = reg.get(PluginKind::Integrator, id, sfile, integrator.is_string() ? iptr : iptr + "/type");
     Params ip = validate_params(e.info.params, given, sfile, iptr, {"type"});
     S_.integrator = located(sfile, iptr, "integrator '" + id + "'", [&] { return factories<D>(e).integrator(ip); });
     for (auto& f : S_.integrator->fields(S_.integrated)) all_fields.push_back(f);
@@ -850,8 +852,6 @@ class SceneBuilder {
       });
     }
   }
-
-  json rscheme_integrator_;  // the scheme's "integrator" as given
 };
 
 }  // namespace

@@ -52,8 +52,10 @@ const std::vector<ParamSpec>& health_keys() {
   return keys;
 }
 
-Health read_health(const json& j, const std::string& file) {
+// The scene's "health" section, validated (its resolved values in `resolved` when given).
+Health read_health(const json& j, const std::string& file, json* resolved = nullptr) {
   Params p = validate_params(health_keys(), j, file, "/health");
+  if (resolved) *resolved = p.values();
   return {p.num("max_speed_over_c"), p.num("ke_growth"), p.num("ke_reference"), p.num("min_distance_over_dx"),
           p.num("mixing_fraction"), p.num("mixing_share")};
 }
@@ -226,8 +228,7 @@ class Runner {
  public:
   Runner(const SceneSource& src, const RunOptions& opt)
       : opt_(opt), t_build_(std::chrono::steady_clock::now()), sim_ptr_(build_simulation<D>(src)), sim(*sim_ptr_),
-        health_(read_health(src.scene.value("health", json::object()), src.scene_file)) {
-    sim.resolved["health"] = validate_params(health_keys(), src.scene.value("health", json::object()), src.scene_file, "/health").values();
+        health_(read_health(src.scene.value("health", json::object()), src.scene_file, &sim.resolved["health"])) {
     Params outp = validate_params(output_keys(), src.scene.value("output", json::object()), src.scene_file, "/output");
     sim.resolved["output"] = outp.values();
     out_every_ = outp.num("every") > 0 ? outp.num("every") : sim.tf / 20;
