@@ -83,7 +83,7 @@ def main():
     a = ap.parse_args()
     script, version = example()
     os.makedirs(a.out, exist_ok=True)
-    todo = [s for s in a.scheme if not a.reuse]
+    todo = [] if a.reuse else a.scheme
     env = dict(os.environ, OMP_NUM_THREADS="1")
     running = []
     for s in todo:

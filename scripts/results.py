@@ -317,12 +317,16 @@ def pysph_rod_section(bp_dir):
     if os.path.exists(os.path.join(bp_dir, "matrix.json")):
         for c in json.load(open(os.path.join(bp_dir, "matrix.json")))["cells"]:
             cells[(c["axes"].get("scheme"), c["axes"].get("constants.eos_p_b"))] = c
+    def signed_err(scheme, pb):
+        """The completed cell's signed dp error, or None."""
+        c = cells.get((scheme, pb))
+        return c["metrics"]["dp"] / c["metrics"]["dp_exact"] - 1 if c and c["status"] == "completed" else None
+
     def ours(scheme, pb):
         c = cells.get((scheme, pb))
-        if not c or c["status"] != "completed":
+        if signed_err(scheme, pb) is None:
             return "not run" if not c else c["status"], ""
-        m = c["metrics"]
-        return f"{100 * (m['dp'] / m['dp_exact'] - 1):+.2f}%", fmt(m.get("spurious_ca_max_late"))
+        return f"{100 * signed_err(scheme, pb):+.2f}%", fmt(c["metrics"].get("spurious_ca_max_late"))
     lines += ["| PySPH scheme | PySPH dp vs sigma/R_eq | PySPH's own post-processing vs 4 | PySPH spurious Ca max | Meniscus scheme "
               "| eos_p_b = 0 | spurious Ca | eos_p_b = 400 | spurious Ca |", "|---" * 9 + "|"]
     cmds = []
@@ -335,13 +339,8 @@ def pysph_rod_section(bp_dir):
         else:
             theirs = ["not run", "", ""]
         lines.append(f"| {ps} | " + " | ".join(theirs) + f" | {ms} | " + " | ".join(ours(ms, 0)) + " | " + " | ".join(ours(ms, 400)) + " |")
-    shifts = []
-    for _, ms in PYSPH_TWINS:
-        a0, a1 = cells.get((ms, 0)), cells.get((ms, 400))
-        if a0 and a1 and a0["status"] == a1["status"] == "completed":
-            e0 = a0["metrics"]["dp"] / a0["metrics"]["dp_exact"] - 1
-            e1 = a1["metrics"]["dp"] / a1["metrics"]["dp_exact"] - 1
-            shifts.append(f"{ms} {100 * (e1 - e0):+.2f}")
+    shifts = [f"{ms} {100 * (signed_err(ms, 400) - signed_err(ms, 0)):+.2f}" for _, ms in PYSPH_TWINS
+              if signed_err(ms, 0) is not None and signed_err(ms, 400) is not None]
     if shifts:
         lines += ["", "The background pressure moves the signed dp error by (percentage points): " + ", ".join(shifts) +
                   ": a shift of either sign, not a correction that every scheme shares."]
