@@ -185,7 +185,7 @@ double warm_up(Simulation<D>& sim) {
   sim.evaluate();
   sim.integrator->init(sim);
   const double dt = 0.5 * sim.stable_dt();
-  if (sim.reorder_every > 0) sim.reorder_if_disordered();
+  if (sim.neighbours.settings().reorder_every > 0) sim.reorder_if_disordered();
   for (int k = 0; k < 5; ++k) sim.integrator->step(sim, dt);
   return dt;
 }
@@ -208,7 +208,7 @@ void BM_Step(benchmark::State& st) {
   // not once in 50.)
   using clock = std::chrono::steady_clock;
   sim->timers.clear();
-  const long rebuilds0 = sim->rebuilds;
+  const long rebuilds0 = sim->neighbours.counts().rebuilds;
   long steps = 0;
   const auto t0 = clock::now();
   for (auto _ : st) {
@@ -217,35 +217,35 @@ void BM_Step(benchmark::State& st) {
   }
   const double plain_s = std::chrono::duration<double>(clock::now() - t0).count() / std::max(1L, steps);
   std::map<std::string, double> plain = sim->timers;
-  const long rebuilds_timed = sim->rebuilds - rebuilds0;
+  const long rebuilds_timed = sim->neighbours.counts().rebuilds - rebuilds0;
   sim->timers.clear();
   double reorder_s = plain_s;
   std::map<std::string, double> reo;
   bool reordered = false;
-  if (sim->reorder_every > 0) {
+  if (sim->neighbours.settings().reorder_every > 0) {
     const auto t1 = clock::now();
     reordered = sim->reorder_if_disordered();
     sim->integrator->step(*sim, dt);
     reorder_s = std::chrono::duration<double>(clock::now() - t1).count();
     reo = sim->timers;
   }
-  const double R = sim->reorder_every > 0 ? sim->reorder_every : 1;
+  const double R = sim->neighbours.settings().reorder_every > 0 ? sim->neighbours.settings().reorder_every : 1;
   auto amortised = [&](const std::string& k) {
     const double a = plain.count(k) ? plain[k] / std::max(1L, steps) : 0.0, b = reo.count(k) ? reo[k] : a;
-    return sim->reorder_every > 0 ? ((R - 1) * a + b) / R : a;
+    return sim->neighbours.settings().reorder_every > 0 ? ((R - 1) * a + b) / R : a;
   };
-  const double step_s = sim->reorder_every > 0 ? ((R - 1) * plain_s + reorder_s) / R : plain_s;
+  const double step_s = sim->neighbours.settings().reorder_every > 0 ? ((R - 1) * plain_s + reorder_s) / R : plain_s;
   const double np = sim->store.size();
   st.counters["particles"] = np;
   st.counters["us_per_particle_step"] = 1e6 * step_s / np;          // amortised over the reorder cadence
   st.counters["us_per_particle_step_plain"] = 1e6 * plain_s / np;   // steps without a reorder
   st.counters["us_per_particle_reorder_step"] = 1e6 * reorder_s / np;
-  st.counters["reorder_every"] = sim->reorder_every;
+  st.counters["reorder_every"] = sim->neighbours.settings().reorder_every;
   st.counters["reordered"] = reordered;  // 0: the particles were still in order, the reorder step only checked
   st.counters["bytes_per_particle"] = static_cast<double>(sim->bytes()) / np;
-  st.counters["pairs_per_particle"] = static_cast<double>(sim->nl.active_pairs()) / np;
-  st.counters["verlet_pairs_per_particle"] = static_cast<double>(sim->verlet.pairs()) / np;
-  st.counters["skin"] = sim->skin;
+  st.counters["pairs_per_particle"] = static_cast<double>(sim->neighbours.pairs().active_pairs()) / np;
+  st.counters["verlet_pairs_per_particle"] = static_cast<double>(sim->neighbours.verlet().pairs()) / np;
+  st.counters["skin"] = sim->neighbours.skin();
   st.counters["rebuilds_per_step"] = static_cast<double>(rebuilds_timed) / std::max(1L, steps);
   // Shares of the (amortised) step wall time: neighbours = list build/refresh + reorder; kernel =
   // W and dW/dr per pair; stage:NAME = the equations of that stage; the rest (integrator updates,
@@ -297,7 +297,7 @@ void BM_ThreadAlternation(benchmark::State& st) {
   auto sim = bench_simulation<D>(scheme, st.range(1), st);
   if (!sim) return;
   const double dt = warm_up(*sim);  // on two threads: every buffer touched by both
-  const long seg = sim->reorder_every > 0 ? sim->reorder_every : 50;
+  const long seg = sim->neighbours.settings().reorder_every > 0 ? sim->neighbours.settings().reorder_every : 50;
   using clock = std::chrono::steady_clock;
   std::vector<double> one, two, ratio;
   // Each timer's seconds in the segments (summary.json's parts), paired the same way.
@@ -311,7 +311,7 @@ void BM_ThreadAlternation(benchmark::State& st) {
       omp_set_num_threads(threads);
       sim->timers.clear();
       const auto t0 = clock::now();
-      if (sim->reorder_every > 0) sim->reorder_if_disordered();
+      if (sim->neighbours.settings().reorder_every > 0) sim->reorder_if_disordered();
       for (long k = 0; k < seg; ++k) sim->integrator->step(*sim, dt);
       s[threads] = std::chrono::duration<double>(clock::now() - t0).count();
       parts[threads] = sim->timers;
@@ -382,7 +382,7 @@ void BM_SizeAlternation(benchmark::State& st) {
       Simulation<D>& sim = *c.sim;
       const auto t0 = clock::now();
       for (long k = 0; k < c.steps_per_segment; ++k, ++c.steps) {
-        if (sim.reorder_every > 0 && c.steps % sim.reorder_every == 0) sim.reorder_if_disordered();
+        if (sim.neighbours.settings().reorder_every > 0 && c.steps % sim.neighbours.settings().reorder_every == 0) sim.reorder_if_disordered();
         sim.integrator->step(sim, c.dt);
       }
       const double s = std::chrono::duration<double>(clock::now() - t0).count();

@@ -44,6 +44,13 @@ binary_of() {
 }
 old=$(binary_of "$1")
 new=$(binary_of "$2")
+# A binary copied away from its build still loads the library its RPATH names: two binaries that
+# load the same libmeniscus.so would compare the library with itself.
+lib_of() { ldd "$1" 2>/dev/null | awk '/libmeniscus\.so/ {print $3}'; }
+if [[ -n $(lib_of "$old") && $(lib_of "$old") == $(lib_of "$new") ]]; then
+  echo "$old and $new both load $(lib_of "$old"): give each its own build's binary" >&2
+  exit 2
+fi
 
 run() {  # run BIN SCENE DIR
   mkdir -p "$(dirname "$3")"

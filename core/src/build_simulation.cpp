@@ -146,6 +146,7 @@ class SceneBuilder {
   json constants, scheme_constants;
   std::vector<FieldRef> all_fields;  // every field the store allocates
   std::vector<double> class_h;       // the distinct smoothing lengths of the equations (kernel classes)
+  typename NeighbourCache<D>::Settings neighbour_settings;  // the scene's `neighbours` section
   std::array<bool, D> wall_lo{}, wall_hi{};
   int wall_layers = -1;  // -1: enough layers to fill the largest kernel support (set by size_neighbour_search)
   int wall_phase = 0;
@@ -570,10 +571,10 @@ class SceneBuilder {
                                     "fast ones a thick one); results do not depend on it, only the rebuild schedule does").def(true),
     };
     Params np = validate_params(nkeys, top.raw("neighbours"), file, "/neighbours");
-    S_.reorder_every = np.integer("reorder_every");
-    S_.reorder_tolerance = np.num("reorder_tolerance");
-    S_.skin = np.num("skin");
-    S_.adapt_skin = np.flag("adapt_skin") && S_.skin > 0;
+    neighbour_settings.reorder_every = np.integer("reorder_every");
+    neighbour_settings.reorder_tolerance = np.num("reorder_tolerance");
+    neighbour_settings.skin = np.num("skin");
+    neighbour_settings.adapt_skin = np.flag("adapt_skin") && neighbour_settings.skin > 0;
     resolved["neighbours"] = np.values();
   }
 
@@ -591,21 +592,16 @@ class SceneBuilder {
     if (class_h.empty()) class_h.push_back(S_.h);
     const double radius = S_.kernel->support_factor() * h_max;
     check_support_fits(h_max, radius);
-    // The skin is trimmed where it would push the list radius past half a periodic box.
-    for (int k = 0; k < D; ++k)
-      if (S_.domain.periodic[k]) S_.skin_max = std::min(S_.skin_max, std::max(0.0, 0.5 * S_.domain.length()[k] / radius - 1));
-    S_.skin = std::min(S_.skin, S_.skin_max);
-    S_.skin_min = std::min(S_.skin_min, S_.skin_max);
-    S_.support_radius = radius;
     S_.search_domain = S_.domain;
     if (S_.walls) add_wall_band(radius);
     resolved["walls"] = walls_resolved;
-    S_.ordering = std::make_unique<NeighbourSearch<D>>(S_.search_domain, radius * (1 + S_.skin));
-    S_.set_skin(S_.skin);
-    for (double hc : class_h) S_.nl.classes.push_back({hc, S_.kernel->support_factor() * hc, {}, {}, {}});
-    S_.class_used.assign(class_h.size(), false);
-    for (auto& e : S_.equations)
-      if (e.eq->needs_kernel_values()) S_.class_used[e.cls] = true;
+    S_.neighbours.configure(S_.domain, S_.search_domain, radius, neighbour_settings);
+    S_.neighbours.set_kernel(S_.kernel.get());
+    for (std::size_t c = 0; c < class_h.size(); ++c) {
+      bool kernel_values = false;
+      for (auto& e : S_.equations) kernel_values |= e.cls == c && e.eq->needs_kernel_values();
+      S_.neighbours.add_class(class_h[c], S_.kernel->support_factor() * class_h[c], kernel_values);
+    }
   }
 
   // A support wider than half a periodic box would meet a particle's own image: blame the equation

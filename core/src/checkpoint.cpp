@@ -59,11 +59,9 @@ std::string checkpoint_bytes(const Simulation<D>& sim) {
     else if (k == FieldKind::Vector) put(blobs, st.vector(name)->data(), static_cast<std::size_t>(n) * D);
     else put(blobs, st.integer(name), n);
   }
-  const bool have_built = sim.list_valid && static_cast<Index>(sim.x_built.size()) == n;
-  if (have_built) put(blobs, sim.x_built.data()->data(), static_cast<std::size_t>(n) * D);
   json header = {{"scene", sim.resolved}, {"dim", D}, {"particles", n}, {"t", sim.t}, {"step", sim.step}, {"dt", sim.dt},
-                 {"globals", sim.globals}, {"fields", fields}, {"x_built", have_built}, {"rebuilds", sim.rebuilds},
-                 {"reorders", sim.reorders}, {"reorders_skipped", sim.reorders_skipped}, {"skin", sim.skin}};
+                 {"globals", sim.globals}, {"fields", fields}};
+  sim.neighbours.save(header, blobs, n);
   const std::string h = header.dump();
   std::string out(kMagic);
   const std::uint64_t hl = h.size();
@@ -110,22 +108,7 @@ void read_checkpoint(const std::string& path, Simulation<D>& sim) {
   sim.step = h.at("step").get<long>();
   sim.dt = h.at("dt").get<double>();
   sim.globals = h.at("globals").get<std::map<std::string, double>>();
-  sim.rebuilds = h.at("rebuilds").get<long>();
-  sim.reorders = h.value("reorders", 0L);  // absent from checkpoints written before they were counted
-  sim.reorders_skipped = h.value("reorders_skipped", 0L);
-  sim.list_valid = false;
-  // The skin the list was built with (adapt_skin may have changed it): x may have moved up to half
-  // of it from x_built.
-  if (h.contains("skin") && h.at("skin").is_number() && h.at("skin").get<double>() != sim.skin) sim.set_skin(h.at("skin").get<double>());
-  if (h.at("x_built").get<bool>()) {
-    // Rebuild the very list the run had: built at x_built, refreshed at x.
-    std::vector<Vec<D>> xb(n);
-    take(xb.data()->data(), static_cast<std::size_t>(n) * D * sizeof(double));
-    sim.search->build(xb.data(), n, sim.verlet, false);
-    sim.x_built = xb;
-    sim.list_valid = true;
-    sim.search->select_classes(st.vector("x"), n, sim.verlet, sim.support_radius, sim.nl, sim.kernel.get(), sim.class_used);
-  }
+  sim.neighbours.restore(h, take, st.vector("x"), n);
 }
 
 template std::string checkpoint_bytes<2>(const Simulation<2>&);

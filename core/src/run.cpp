@@ -71,13 +71,14 @@ struct Trip {
 template <int D>
 std::vector<Index> mixed_particles(const Simulation<D>& sim, double share) {
   const int* ph = sim.store.integer("phase");
-  const Index n = sim.nl.particles();
+  const NeighbourList<D>& nl = sim.neighbours.pairs();
+  const Index n = nl.particles();
   std::vector<char> mixed(n, 0);
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) {
     int other = 0, all = 0;
-    for (Index k = sim.nl.offsets[i]; k < sim.nl.ends[i]; ++k) {
-      const Index j = sim.nl.j[k];
+    for (Index k = nl.offsets[i]; k < nl.ends[i]; ++k) {
+      const Index j = nl.j[k];
       if (j == i) continue;
       ++all;
       other += ph[j] != ph[i];
@@ -435,11 +436,12 @@ class Runner {
   bool check_clumping(Trip& tr) const {
     const double lim = health_.min_distance_over_dx * sim.dx;
     double rmin = kInf;
-    for (Index i = 0; i < sim.nl.particles(); ++i)
-      for (Index k = sim.nl.offsets[i]; k < sim.nl.ends[i]; ++k)
-        if (sim.nl.j[k] != i) {
-          rmin = std::min(rmin, sim.nl.r[k]);
-          if (sim.nl.r[k] < lim && sim.nl.j[k] > i) { tr.offenders.push_back(i); tr.offenders.push_back(sim.nl.j[k]); }
+    const NeighbourList<D>& nl = sim.neighbours.pairs();
+    for (Index i = 0; i < nl.particles(); ++i)
+      for (Index k = nl.offsets[i]; k < nl.ends[i]; ++k)
+        if (nl.j[k] != i) {
+          rmin = std::min(rmin, nl.r[k]);
+          if (nl.r[k] < lim && nl.j[k] > i) { tr.offenders.push_back(i); tr.offenders.push_back(nl.j[k]); }
         }
     if (rmin < lim) {
       tr.criterion = "clumping";
@@ -456,10 +458,11 @@ class Runner {
     if (tr.offenders.empty()) return "";
     std::vector<char> mark(sim.store.size(), 0);
     for (Index i : tr.offenders) mark[i] = 2;
-    if (sim.nl.particles() == sim.store.size())
+    const NeighbourList<D>& nl = sim.neighbours.pairs();
+    if (nl.particles() == sim.store.size())
       for (Index i : tr.offenders)
-        for (Index k = sim.nl.offsets[i]; k < sim.nl.ends[i]; ++k)
-          if (!mark[sim.nl.j[k]]) mark[sim.nl.j[k]] = 1;
+        for (Index k = nl.offsets[i]; k < nl.ends[i]; ++k)
+          if (!mark[nl.j[k]]) mark[nl.j[k]] = 1;
     std::vector<Index> subset;
     for (Index i = 0; i < sim.store.size(); ++i)
       if (mark[i]) subset.push_back(i);
@@ -525,7 +528,8 @@ class Runner {
     constexpr long kOutputTail = 2;  // steps after an output counted as overlapped (its caches' wake)
     long since_output = 0;
     while (status_ == "completed" && sim.t < sim.tf - eps_t && (sim.max_steps == 0 || sim.step < sim.max_steps)) {
-      if (sim.reorder_every > 0 && sim.step % sim.reorder_every == 0) sim.reorder_if_disordered();
+      const int every = sim.neighbours.settings().reorder_every;
+      if (every > 0 && sim.step % every == 0) sim.reorder_if_disordered();
       const auto step_start = std::chrono::steady_clock::now();
       const bool writing = vtks_->busy();
       sim.dt = sim.next_dt();
@@ -672,9 +676,9 @@ class Runner {
         {"wall_s", wall_},
         {"loop_s", loop_s_},
         {"metrics_every", sim.metrics.empty() ? json(nullptr) : json(metrics_every_)},
-        {"neighbour_rebuilds", sim.rebuilds},
-        {"reorders", sim.reorders},
-        {"reorders_skipped", sim.reorders_skipped},
+        {"neighbour_rebuilds", sim.neighbours.counts().rebuilds},
+        {"reorders", sim.neighbours.counts().reorders},
+        {"reorders_skipped", sim.neighbours.counts().reorders_skipped},
         {"momentum_drift_rel", p_scale_ > 0 ? json(p_drift_ / p_scale_) : json(nullptr)},
         {"restarted_from", opt_.restart.empty() ? json(nullptr) : json(opt_.restart)},
         {"checkpoint", fs::exists(ckpt_) ? json(fs::absolute(ckpt_).string()) : json(nullptr)},

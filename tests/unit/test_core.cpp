@@ -216,19 +216,19 @@ TEST(Core, ReorderIfDisorderedSkipsOnlyWhileTheParticlesAreInOrder) {
   std::iota(shuffle.begin(), shuffle.end(), 0);
   std::shuffle(shuffle.begin(), shuffle.end(), std::mt19937(3));
   sim->store.permute(shuffle);
-  EXPECT_GT(sim->ordering->extra_cell_runs(sim->store.vector("x"), n), n / 10);
+  EXPECT_GT(sim->neighbours.ordering().extra_cell_runs(sim->store.vector("x"), n), n / 10);
   EXPECT_TRUE(sim->reorder_if_disordered());
-  EXPECT_EQ(sim->ordering->extra_cell_runs(sim->store.vector("x"), n), 0);
+  EXPECT_EQ(sim->neighbours.ordering().extra_cell_runs(sim->store.vector("x"), n), 0);
   sim->evaluate();
   const auto order = ids();
-  const long rebuilds = sim->rebuilds;
+  const long rebuilds = sim->neighbours.counts().rebuilds;
   EXPECT_FALSE(sim->reorder_if_disordered());
   EXPECT_EQ(ids(), order);
   sim->evaluate();
-  EXPECT_EQ(sim->rebuilds, rebuilds) << "a skipped reordering keeps the Verlet list";
-  EXPECT_EQ(sim->reorders, 1);
-  EXPECT_EQ(sim->reorders_skipped, 1);
-  sim->reorder_tolerance = 0;
+  EXPECT_EQ(sim->neighbours.counts().rebuilds, rebuilds) << "a skipped reordering keeps the Verlet list";
+  EXPECT_EQ(sim->neighbours.counts().reorders, 1);
+  EXPECT_EQ(sim->neighbours.counts().reorders_skipped, 1);
+  sim->neighbours.settings().reorder_tolerance = 0;
   EXPECT_TRUE(sim->reorder_if_disordered());
   EXPECT_EQ(ids(), order) << "a reordering of particles already in order keeps it";
 }
@@ -239,25 +239,26 @@ TEST(Core, ReorderIfDisorderedSkipsOnlyWhileTheParticlesAreInOrder) {
 TEST(Core, SkinTuneAtMostHalvesTheSkinPerBuild) {
   auto sim = build<2>(basic_scene());
   sim->evaluate();
-  ASSERT_TRUE(sim->adapt_skin);
-  const double start = sim->skin;
+  ASSERT_TRUE(sim->neighbours.settings().adapt_skin);
+  const double start = sim->neighbours.skin();
   ASSERT_GT(start, 0.08);
   // Particles at rest: the cheapest skin is the thinnest, reached by halving.
-  sim->build_s = 1e-3;
-  sim->select_s = 1e-4;
-  sim->evals_since_build = 10;
-  sim->moved_max = 0;
+  meniscus::NeighbourCache<2>::Measured m;
+  m.build_s = 1e-3;
+  m.select_s = 1e-4;
+  m.evals_since_build = 10;
+  m.moved_max = 0;
   double prev = start;
   for (int k = 0; k < 6; ++k) {
-    sim->tune_skin();
-    EXPECT_GE(sim->skin, 0.5 * prev - 0.005 - 1e-12) << "tune " << k;
-    EXPECT_LE(sim->skin, prev + 1e-12) << "tune " << k;
-    EXPECT_DOUBLE_EQ(sim->search->radius(), sim->support_radius * (1 + sim->skin));
-    prev = sim->skin;
+    sim->neighbours.tune_skin(m);
+    EXPECT_GE(sim->neighbours.skin(), 0.5 * prev - 0.005 - 1e-12) << "tune " << k;
+    EXPECT_LE(sim->neighbours.skin(), prev + 1e-12) << "tune " << k;
+    EXPECT_DOUBLE_EQ(sim->neighbours.search().radius(), sim->neighbours.support_radius() * (1 + sim->neighbours.skin()));
+    prev = sim->neighbours.skin();
   }
   // Down to where the next step is not 5% cheaper: 0.15 -> 0.08 -> 0.04 (0.02 would save 3.8%).
-  EXPECT_LT(sim->skin, 0.5 * start);
-  EXPECT_LE(sim->skin, 2 * sim->skin_min + 1e-12);
+  EXPECT_LT(sim->neighbours.skin(), 0.5 * start);
+  EXPECT_LE(sim->neighbours.skin(), 2 * sim->neighbours.settings().skin_min + 1e-12);
 }
 
 // The lifetime the tune allows a list is bounded by the reorders that force a rebuild, and a due
@@ -267,16 +268,17 @@ TEST(Core, SkinTuneCountsSkippedReordersInTheListLifetime) {
   auto tuned = [](long since_reorder) {
     auto sim = build<2>(basic_scene());
     sim->evaluate();
-    sim->set_skin(sim->skin_min);
+    sim->neighbours.set_skin(sim->neighbours.settings().skin_min);
     // A build costs 100 selects; at this speed a list of the thinnest skin lasts 10 evaluations.
-    sim->build_s = 1e-2;
-    sim->select_s = 1e-4;
-    sim->evals_since_build = 10;
-    sim->moved_max = 0.5 * sim->skin * sim->support_radius;
-    sim->evals_per_reorder = 3;
-    sim->evals_since_reorder = since_reorder;
-    sim->tune_skin();
-    return std::make_pair(sim->skin, sim->skin_min);
+    meniscus::NeighbourCache<2>::Measured m;
+    m.build_s = 1e-2;
+    m.select_s = 1e-4;
+    m.evals_since_build = 10;
+    m.moved_max = 0.5 * sim->neighbours.skin() * sim->neighbours.support_radius();
+    m.evals_per_reorder = 3;
+    m.evals_since_reorder = since_reorder;
+    sim->neighbours.tune_skin(m);
+    return std::make_pair(sim->neighbours.skin(), sim->neighbours.settings().skin_min);
   };
   // Lists capped at 3 evaluations: a thicker skin cannot make a build last longer.
   const auto [capped, lo] = tuned(3);
@@ -295,13 +297,13 @@ TEST(Core, HFactorAddsAKernelClassServedByTheSameList) {
   // Both write rho; the second (wider kernel) must see more neighbours but the same list.
   auto sim = build<2>(s);
   sim->evaluate();
-  ASSERT_EQ(sim->nl.classes.size(), 2u);
-  EXPECT_DOUBLE_EQ(sim->nl.classes[1].h, 1.5 * sim->h);
-  EXPECT_DOUBLE_EQ(sim->support_radius, 3.0 * 1.5 * sim->h);
-  EXPECT_DOUBLE_EQ(sim->search->radius(), sim->support_radius * (1 + sim->skin));
+  ASSERT_EQ(sim->neighbours.pairs().classes.size(), 2u);
+  EXPECT_DOUBLE_EQ(sim->neighbours.pairs().classes[1].h, 1.5 * sim->h);
+  EXPECT_DOUBLE_EQ(sim->neighbours.support_radius(), 3.0 * 1.5 * sim->h);
+  EXPECT_DOUBLE_EQ(sim->neighbours.search().radius(), sim->neighbours.support_radius() * (1 + sim->neighbours.skin()));
   // Each row holds the narrow class's pairs first (self, then by index), then the rest (by index):
   // the narrow class walks its own band only, and its w is positive throughout that band.
-  const auto& nl = sim->nl;
+  const auto& nl = sim->neighbours.pairs();
   const double s0 = nl.classes[0].support;
   std::size_t narrow = 0, all = 0;
   for (Index i = 0; i < nl.particles(); ++i) {
@@ -374,15 +376,15 @@ TEST(Core, EquationHInLengthUnitsStaysFixedWhenDxIsRefined) {
   json by_factor = basic_scene();
   by_factor["scheme"] = scheme(R"("h_factor": 1.5)");
   auto ref = build<2>(by_factor);
-  const double h_wide = ref->nl.classes[1].h;
+  const double h_wide = ref->neighbours.pairs().classes[1].h;
   ASSERT_EQ(h_wide, 1.5 * ref->h);
   json by_length = basic_scene();
   by_length["scheme"] = scheme(fmt::format(R"("h": {:.17g})", h_wide));
   auto sim = build<2>(by_length);
-  ASSERT_EQ(sim->nl.classes.size(), 2u);
-  EXPECT_EQ(sim->nl.classes[1].h, h_wide);
+  ASSERT_EQ(sim->neighbours.pairs().classes.size(), 2u);
+  EXPECT_EQ(sim->neighbours.pairs().classes[1].h, h_wide);
   EXPECT_EQ(sim->equations[1].h, h_wide);
-  EXPECT_EQ(sim->support_radius, ref->support_radius);
+  EXPECT_EQ(sim->neighbours.support_radius(), ref->neighbours.support_radius());
   EXPECT_EQ(sim->resolved["scheme"]["stages"][1]["equations"][0]["h"].get<double>(), h_wide);
   EXPECT_FALSE(sim->resolved["scheme"]["stages"][1]["equations"][0].contains("h_factor"));
   ref->evaluate();
@@ -393,8 +395,8 @@ TEST(Core, EquationHInLengthUnitsStaysFixedWhenDxIsRefined) {
   // partition of unity on a lattice of spacing <= h/2 (the finer one, h/dx = 3.9, within 1e-6).
   for (const char* dx : {"dx=0.05", "dx=0.025"}) {
     auto f = build<2>(by_length, {dx});
-    ASSERT_EQ(f->nl.classes[1].h, h_wide) << dx;
-    EXPECT_EQ(f->support_radius, 3.0 * h_wide) << dx;
+    ASSERT_EQ(f->neighbours.pairs().classes[1].h, h_wide) << dx;
+    EXPECT_EQ(f->neighbours.support_radius(), 3.0 * h_wide) << dx;
     f->evaluate();
     const Vec<2>* x = f->store.vector("x");
     const double* rho = f->store.scalar("rho");

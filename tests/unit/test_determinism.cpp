@@ -29,7 +29,7 @@ std::vector<Vec<2>> run(int threads, const std::string& scheme, const json& neig
     sim->integrator->step(*sim, sim->dt);
     sim->t += sim->dt;
   }
-  if (rebuilds) *rebuilds = sim->rebuilds;
+  if (rebuilds) *rebuilds = sim->neighbours.counts().rebuilds;
   std::vector<Vec<2>> out(sim->store.size());
   const int* id = sim->store.integer("id");
   for (Index i = 0; i < sim->store.size(); ++i) out[id[i]] = sim->store.vector("x")[i];

@@ -139,7 +139,7 @@ bool advance(meniscus::Simulation<D>& sim, int steps) {
   sim.evaluate();
   sim.integrator->init(sim);
   for (int k = 0; k < steps; ++k) {
-    if (sim.reorder_every > 0 && sim.step % sim.reorder_every == 0) sim.reorder();
+    if (sim.neighbours.settings().reorder_every > 0 && sim.step % sim.neighbours.settings().reorder_every == 0) sim.reorder();
     sim.dt = sim.next_dt();
     if (!(sim.dt > 0)) return false;
     sim.integrator->step(sim, sim.dt);
@@ -363,7 +363,7 @@ TEST(SurfaceTensionSmoothingLength, CurvatureHFactorChangesOnlyKappa) {
   std::unique_ptr<meniscus::Simulation<2>> b;
   for (const char* hf : {"1.1", "1.05", "1.03", "1.02", "1.01", "1.005"}) {
     b = load<2>("st_circle.json", {std::string("scheme.stages.4.equations.0.h_factor=") + hf});
-    if (b->search->cells() == a->search->cells()) break;
+    if (b->neighbours.search().cells() == a->neighbours.search().cells()) break;
     b.reset();
   }
   ASSERT_TRUE(b) << "no curvature h_factor near 1 keeps the cell grid of the neighbour search";

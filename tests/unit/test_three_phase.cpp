@@ -212,7 +212,7 @@ std::map<std::string, double> metric_on(const Lens& L, double dx) {
     if (y >= 0.5 && (x[i] - cu).norm() < Ru) phase[i] = 2;
     if (y < 0.5 && (x[i] - cl).norm() < Rl) phase[i] = 2;
   }
-  sim->list_valid = false;
+  sim->neighbours.invalidate();
   sim->refresh_neighbours();
   auto& m = *sim->metrics.at(0).metric;
   m.sample(sim->metric_context());

@@ -94,7 +94,7 @@ TEST(Walls, WallPressureExtrapolatesAHydrostaticProfile) {
     if (!w[i]) rho[i] = r0 + r0 * g * (H - x[i][1]) / (c0 * c0);
   sim->evaluate();
   const double* p = sim->store.scalar("p");
-  const auto& nl = sim->nl;
+  const auto& nl = sim->neighbours.pairs();
   long checked = 0;
   for (Index i = 0; i < n; ++i) {
     if (!w[i]) continue;

@@ -2,6 +2,7 @@
 // A loaded scene: particle store, scheme (stages of equations), integrator, metrics, and the
 // evaluation of all rates at the current state.
 #include <meniscus/equation.hpp>
+#include <meniscus/neighbour_cache.hpp>
 #include <meniscus/plugin_kinds.hpp>
 #include <meniscus/scene.hpp>
 
@@ -51,33 +52,8 @@ class Simulation {
   bool walls = false;
   Domain<D> search_domain;
 
-  // Neighbours: one build per evaluation, shared by every equation.
-  std::unique_ptr<NeighbourSearch<D>> search;
-  // The grid of the Morton reordering: the starting skin's cells, kept when the skin is retuned, so
-  // that the particle order (hence the summation order and the round-off) does not depend on it.
-  std::unique_ptr<NeighbourSearch<D>> ordering;
-  NeighbourList<D> nl;      // this evaluation's pairs (closer than the largest support radius)
-  NeighbourList<D> verlet;  // the Verlet list (support radius plus skin; j only) nl is selected from
-  std::vector<bool> class_used;
-  int reorder_every = 50;
-  double reorder_tolerance = 0.01;    // see reorder_if_disordered
-  long reorders = 0, reorders_skipped = 0;
-  double skin = 0.15, support_radius = 0;  // Verlet skin (fraction of the largest support radius)
-  std::vector<Vec<D>> x_built;             // positions at the last full build
-  bool list_valid = false;
-  long rebuilds = 0;
-  // Skin tuning (neighbours.adapt_skin): at each full build the skin is set to the one that
-  // minimises the measured cost per evaluation, select (~ candidates, (1 + skin)^D) plus the build
-  // spread over the evaluations the list would last at the measured particle speed. The selected
-  // pairs do not depend on the skin, so neither do the results; only the rebuild schedule does.
-  bool adapt_skin = true;
-  double skin_min = 0.02, skin_max = 0.5;
-  double build_s = 0, select_s = 0;  // wall seconds of the last build and select (without the kernel)
-  double moved_max = 0;              // largest displacement since the last build
-  long evals_since_build = 0, evals_since_reorder = 0, evals_per_reorder = 0;
-  void tune_skin();
-  // Sets the skin and the search (cells of the list radius support_radius (1 + skin)) that goes with it.
-  void set_skin(double s);
+  // Neighbours: one list per evaluation, shared by every equation.
+  NeighbourCache<D> neighbours;
 
   // Time.
   double t = 0, dt = 0, tf = 0;
@@ -92,15 +68,11 @@ class Simulation {
   // Builds neighbours and kernel values at the current positions, zeroes accumulated fields and
   // runs every equation in order.
   void evaluate();
-  // Brings the neighbour list and kernel values up to date with the positions: a full build when
-  // some particle moved half the skin since the last one (or after a reorder), then the pairs
-  // inside the support are selected from it (rij is recomputed from x by the passes).
+  // Brings the neighbour list and kernel values up to date with the positions (wrapped into the
+  // domain first; see NeighbourCache::refresh), timed as "neighbours" and "kernel".
   void refresh_neighbours();
-  // Sorts particles along a Morton curve.
+  // The cache's reorder() and reorder_if_disordered() on the wrapped positions, timed as "reorder".
   void reorder();
-  // What the runner does every `reorder_every` steps: reorder() unless the particles are still
-  // nearly in Morton order (fewer extra cell runs than reorder_tolerance per particle, see
-  // NeighbourSearch::extra_cell_runs). Says whether it reordered.
   bool reorder_if_disordered();
   void wrap_positions();
   // min over equations' dt_limit (times cfl); kInf when no equation limits it.
@@ -108,7 +80,7 @@ class Simulation {
   double next_dt();
   StageContext<D> context(const Eq& e);
   MetricContext<D> metric_context() const;
-  std::size_t bytes() const { return store.bytes() + nl.bytes() + verlet.bytes(); }
+  std::size_t bytes() const { return store.bytes() + neighbours.bytes(); }
 };
 
 // Validates the scene source and builds the simulation for its dimension D (the caller reads

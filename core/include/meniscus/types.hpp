@@ -104,6 +104,12 @@ struct Domain {
       }
     }
   }
+  // wrap() for every position, in parallel.
+  void wrap(Vec<D>* x, Index n) const {
+    const Domain dom = *this;  // a local copy: the outlined loop would reload the members per particle
+#pragma omp parallel for schedule(static)
+    for (Index i = 0; i < n; ++i) dom.wrap(x[i]);
+  }
 };
 
 }  // namespace meniscus
