@@ -273,7 +273,18 @@ def matrix_section(name, mdir, cmd):
         lines += verdicts(cells, [("period within 3% of period_viscous",
                                    lambda c, m: c["status"] == "completed" and abs(m.get("period_viscous_rel_err") or 1) <= 0.03)])
     if name == "stability":
-        judged = [c for c in cells if c["axes"].get("dx") == 0.01 and c["axes"].get("kernel") in ("quintic_spline", "wendland_c4")]
+        smooth = [c for c in cells if c["axes"].get("kernel") in ("quintic_spline", "wendland_c4")]
+        lines += ["Every resolution (dx = 0.04, 0.02, 0.01) with the quintic spline and Wendland C4:", ""]
+        lines += verdicts(smooth, [("completed to t = 1", lambda c, m: c["status"] == "completed")])
+        judged = [c for c in smooth if c["axes"].get("dx") == 0.01]
+        lines += ["Circularity and voids at dx = 0.01, by scheme (cells passing both of the 8 each):", "",
+                  "| scheme | pass | worst circularity | worst largest_void |", "|---|---|---|---|"]
+        for sch in dict.fromkeys(c["axes"]["scheme"] for c in judged):
+            mine = [c["metrics"] for c in judged if c["axes"]["scheme"] == sch and c["status"] == "completed"]
+            good = sum((m.get("circularity") or 1) <= 0.005 and (m.get("largest_void") or 9) <= 0.9 for m in mine)
+            lines.append(f"| {sch} | {good} of {len(mine)} | {100 * max(m.get('circularity') or 0 for m in mine):.2f}% | "
+                         f"{max(m.get('largest_void') or 0 for m in mine):.3f} dx |")
+        lines.append("")
         lines += ["Judged at dx = 0.01 with the quintic spline and Wendland C4 (completed to t = 1, circularity <= 0.5%, "
                   "largest_void <= 0.9 dx):", ""]
         lines += verdicts(judged, [("completed", lambda c, m: c["status"] == "completed"),
