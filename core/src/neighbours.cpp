@@ -1,11 +1,8 @@
 #include <meniscus/neighbours.hpp>
 
-#include <omp.h>
+#include "neighbours_avx512.hpp"
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
-#define MENISCUS_SELECT_AVX512 1
-#endif
+#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
@@ -85,196 +82,6 @@ std::array<int, D> NeighbourSearch<D>::cell_of(const Vec<D>& x) const {
   return c;
 }
 
-#ifdef MENISCUS_SELECT_AVX512
-// GCC 12 warns that _mm512_sqrt_pd's own undefined pass-through operand "may be used uninitialized".
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// What every row of a chunk shares, broadcast once per chunk: the box's minimum-image constants and
-// the radii. (Passed as the domain, they were reloaded and broadcast again for every row: the
-// stores to the list might alias it.)
-template <int D>
-struct SelectConsts {
-  __m512d len[D], half[D], nhalf[D], r2m, r2in;
-  SelectConsts(const Domain<D>& dom, double r2_max, double r2_in) {
-    for (int q = 0; q < D; ++q) {
-      const double L = dom.hi[q] - dom.lo[q];
-      len[q] = _mm512_set1_pd(L);
-      half[q] = _mm512_set1_pd(0.5 * L);
-      nhalf[q] = _mm512_set1_pd(-0.5 * L);
-    }
-    r2m = _mm512_set1_pd(r2_max);
-    r2in = _mm512_set1_pd(r2_in);
-  }
-};
-
-// One row of select(), eight candidates at a time: x_j gathered, r^2 summed in the scalar loop's
-// order (d0^2 + d1^2 [+ d2^2], no FMA: this file is built without contraction) and the minimum
-// image applied as the scalar Domain::separation does, so the pairs and r are bit-identical to it.
-// The pairs inside the radius are compressed in a register and stored full width, as the scalar
-// loop writes every candidate: the slots past them are overwritten by the next store or lie in the
-// row's unused room. Near the end of the chunk's room (`limit`, where the next chunk's rows start,
-// written by another thread) the store is masked to exactly the pairs (a compress straight to memory
-// is slow on some CPUs: docs/performance-notes.md).
-//
-// `vtotal` is the Verlet list's size: every entry below it is a particle index (build() leaves no
-// gaps), so eight indices read from k on are safe to load positions with while k + 8 <= vtotal.
-//
-// Banded: the pairs closer than sqrt(r2_in) go to the row (oj, orr at w), the others inside the
-// radius to the thread's buffer (bj, br at *o, 8 slots of slack), for the caller to append.
-template <int D, bool Banded = false>
-[[gnu::always_inline]] static inline Index select_row_avx512(const Vec<D>* x, const Vec<D>& xi, const Index* vj, Index kb, Index ke, unsigned wrap_axes,
-                                      const SelectConsts<D>& cs, Index* oj, double* orr, Index w,
-                                      Index limit, Index vtotal, Index* bj = nullptr, double* br = nullptr,
-                                      Index* o = nullptr) {
-  static_assert(sizeof(Vec<D>) == D * sizeof(double), "positions must be D packed doubles");
-  const double* const xb = x[0].data();
-  __m512d xiv[D];
-  bool per[D];
-  for (int q = 0; q < D; ++q) {
-    xiv[q] = _mm512_set1_pd(xi[q]);
-    per[q] = (wrap_axes >> q & 1u) != 0;  // NeighbourList::wrap: only periodic axes are set
-  }
-  for (Index k = kb; k < ke; k += 8) {
-    const Index left = ke - k;
-    const __mmask8 valid = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
-    // The Verlet list streams from L3 or memory (the passes between two selects evict it): fetch 1 kB ahead.
-    _mm_prefetch(reinterpret_cast<const char*>(vj + k + 256), _MM_HINT_T0);
-    const __m256i jj = _mm256_maskz_loadu_epi32(valid, vj + k);
-    __m512d xs[D];
-    // Eight plain loads of one position each, then the lanes sorted into x, y (, z): plain loads keep
-    // more misses in flight than a gather. The indices are read from the list itself: lanes past the
-    // row read the next row's particles, masked off below; only the list's last eight entries go
-    // through the masked copy (its zero lanes read x[0]). This loop waits on the positions, not on the
-    // index stream (docs/performance-notes.md).
-    alignas(32) Index jv[8];
-    const Index* jp = vj + k;
-    if (k + 8 > vtotal) {
-      _mm256_store_si256(reinterpret_cast<__m256i*>(jv), jj);
-      jp = jv;
-    }
-    if constexpr (D == 2) {
-      auto quad = [&](int b) {
-        __m512d a = _mm512_zextpd128_pd512(_mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b])));
-        a = _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b + 1])), 1);
-        a = _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b + 2])), 2);
-        return _mm512_insertf64x2(a, _mm_loadu_pd(xb + 2 * static_cast<std::ptrdiff_t>(jp[b + 3])), 3);
-      };
-      const __m512d lo4 = quad(0), hi4 = quad(4);
-      xs[0] = _mm512_permutex2var_pd(lo4, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), hi4);
-      xs[1] = _mm512_permutex2var_pd(lo4, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), hi4);
-    } else {
-      // x, y, z of two particles per register ([x y z 0 | x y z 0]; the masked load reads no byte
-      // past the position, so the last particle's is safe), then x, y of four in one register and
-      // z of four in another, then the two halves joined.
-      auto pair = [&](int b) {
-        const __m256d a = _mm256_maskz_loadu_pd(0x7, xb + 3 * static_cast<std::ptrdiff_t>(jp[b]));
-        const __m256d c = _mm256_maskz_loadu_pd(0x7, xb + 3 * static_cast<std::ptrdiff_t>(jp[b + 1]));
-        return _mm512_insertf64x4(_mm512_castpd256_pd512(a), c, 1);
-      };
-      const __m512d p01 = pair(0), p23 = pair(2), p45 = pair(4), p67 = pair(6);
-      const __m512i ixy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13), iz = _mm512_setr_epi64(2, 6, 10, 14, 2, 6, 10, 14);
-      const __m512d xy0 = _mm512_permutex2var_pd(p01, ixy, p23), xy1 = _mm512_permutex2var_pd(p45, ixy, p67);
-      const __m512d z0 = _mm512_permutex2var_pd(p01, iz, p23), z1 = _mm512_permutex2var_pd(p45, iz, p67);
-      xs[0] = _mm512_shuffle_f64x2(xy0, xy1, 0x44);
-      xs[1] = _mm512_shuffle_f64x2(xy0, xy1, 0xEE);
-      xs[2] = _mm512_shuffle_f64x2(z0, z1, 0x44);
-    }
-    __m512d r2 = _mm512_setzero_pd();
-    for (int q = 0; q < D; ++q) {
-      __m512d d = _mm512_sub_pd(xiv[q], xs[q]);
-      if (per[q]) {
-        const __mmask8 above = _mm512_cmp_pd_mask(d, cs.half[q], _CMP_GT_OQ);
-        const __mmask8 below = _mm512_cmp_pd_mask(d, cs.nhalf[q], _CMP_LT_OQ);
-        d = _mm512_mask_sub_pd(d, above, d, cs.len[q]);
-        d = _mm512_mask_add_pd(d, below, d, cs.len[q]);
-      }
-      r2 = q == 0 ? _mm512_mul_pd(d, d) : _mm512_add_pd(r2, _mm512_mul_pd(d, d));
-    }
-    __mmask8 in = _mm512_cmp_pd_mask(r2, cs.r2m, _CMP_LT_OQ) & valid;
-    if constexpr (Banded) {
-      const __mmask8 inner = _mm512_cmp_pd_mask(r2, cs.r2in, _CMP_LT_OQ) & in;
-      const __mmask8 outer = in & static_cast<__mmask8>(~inner);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(bj + *o), _mm256_maskz_compress_epi32(outer, jj));
-      _mm512_storeu_pd(br + *o, _mm512_sqrt_pd(_mm512_maskz_compress_pd(outer, r2)));
-      *o += static_cast<Index>(__builtin_popcount(outer));
-      in = inner;
-    }
-    const unsigned c = static_cast<unsigned>(__builtin_popcount(in));
-    const __mmask8 head = static_cast<__mmask8>((1u << c) - 1u);
-    const __m256i jin = _mm256_maskz_compress_epi32(in, jj);
-    // r itself (the square root is exact-rounded, the same as the scalar sweep's): taken here, while
-    // the vector is in a register, it saves the sweep's second pass over the pairs; the alternatives
-    // tried were slower (docs/performance-notes.md).
-    const __m512d r2in = _mm512_sqrt_pd(_mm512_maskz_compress_pd(in, r2));
-    if (w + 8 <= limit) {
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(oj + w), jin);
-      _mm512_storeu_pd(orr + w, r2in);
-    } else {
-      _mm256_mask_storeu_epi32(oj + w, head, jin);
-      _mm512_mask_storeu_pd(orr + w, head, r2in);
-    }
-    w += static_cast<Index>(c);
-  }
-  return w;
-}
-
-// The candidates s0..s1 (one cell, positions in cell order) of particle `self` at xi, eight at a
-// time, as the scalar loop in build() computes them: d = (x_i - x_s) - shift, r^2 summed in order,
-// kept when r^2 < R2 and not self. Stored full width: the row's room has 8 slots of slack.
-template <int D>
-[[gnu::always_inline]] static inline Index build_cell_avx512(const Vec<D>* sx, const Index* items, Index s0, Index s1, const Vec<D>& xi,
-                                                             const Vec<D>& sh, double R2, Index self, Index* bj, double* br, Index w) {
-  const double* const xb = sx[0].data();
-  __m512d xiv[D], shv[D];
-  for (int q = 0; q < D; ++q) {
-    xiv[q] = _mm512_set1_pd(xi[q]);
-    shv[q] = _mm512_set1_pd(sh[q]);
-  }
-  const __m512d r2m = _mm512_set1_pd(R2);
-  const __m256i me = _mm256_set1_epi32(self);
-  for (Index s = s0; s < s1; s += 8) {
-    const Index left = s1 - s;
-    const __mmask8 valid = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
-    __m512d xs[D];
-    if constexpr (D == 2) {
-      // Eight consecutive particles are 16 doubles: two loads, then even / odd lanes.
-      const __mmask8 mlo = left >= 4 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << (2 * left)) - 1u);
-      const __mmask8 mhi = left >= 8 ? static_cast<__mmask8>(0xFF)
-                                     : (left <= 4 ? static_cast<__mmask8>(0) : static_cast<__mmask8>((1u << (2 * (left - 4))) - 1u));
-      const __m512d a = _mm512_maskz_loadu_pd(mlo, xb + 2 * static_cast<std::ptrdiff_t>(s));
-      const __m512d b = _mm512_maskz_loadu_pd(mhi, xb + 2 * static_cast<std::ptrdiff_t>(s) + 8);
-      xs[0] = _mm512_permutex2var_pd(a, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), b);
-      xs[1] = _mm512_permutex2var_pd(a, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), b);
-    } else {
-      // 24 consecutive doubles in three loads (masked to the 3 x left that exist), then every third
-      // lane: x from lanes 0, 3, .., 21, y from 1, 4, .., 22, z from 2, 5, .., 23 (not gathers, as in select()).
-      const double* const p = xb + 3 * static_cast<std::ptrdiff_t>(s);
-      const unsigned m = left >= 8 ? 0xFFFFFFu : (1u << (3 * left)) - 1u;
-      const __m512d a = _mm512_maskz_loadu_pd(static_cast<__mmask8>(m), p);
-      const __m512d b = _mm512_maskz_loadu_pd(static_cast<__mmask8>(m >> 8), p + 8);
-      const __m512d c = _mm512_maskz_loadu_pd(static_cast<__mmask8>(m >> 16), p + 16);
-      xs[0] = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), b), 0xC0,
-                                         _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 2, 5), c);
-      xs[1] = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), b), 0xE0,
-                                         _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 3, 6), c);
-      xs[2] = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), b), 0xE0,
-                                         _mm512_setr_epi64(0, 0, 0, 0, 0, 1, 4, 7), c);
-    }
-    const __m256i jj = _mm256_maskz_loadu_epi32(valid, items + s);
-    __m512d r2 = _mm512_setzero_pd();
-    for (int q = 0; q < D; ++q) {
-      const __m512d d = _mm512_sub_pd(_mm512_sub_pd(xiv[q], xs[q]), shv[q]);
-      r2 = q == 0 ? _mm512_mul_pd(d, d) : _mm512_add_pd(r2, _mm512_mul_pd(d, d));
-    }
-    const __mmask8 in = _mm512_cmp_pd_mask(r2, r2m, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(jj, me) & valid;
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(bj + w), _mm256_maskz_compress_epi32(in, jj));
-    if (br) _mm512_storeu_pd(br + w, _mm512_maskz_compress_pd(in, r2));
-    w += static_cast<Index>(__builtin_popcount(in));
-  }
-  return w;
-}
-#pragma GCC diagnostic pop
-#endif
 
 // Sorts a[0..n) by insertion while it takes at most `budget` moves, and says whether it finished:
 // linear for a row that is sorted but for the few particles that changed cells since the last
@@ -469,12 +276,10 @@ void NeighbourSearch<D>::build(const Vec<D>* x, Index n, NeighbourList<D>& out, 
         const int c = block.cells[q];
         const Vec<D> sh = block.shifts[q];
         const Index s1 = cell_start_[c + 1];
-#ifdef MENISCUS_SELECT_AVX512
-        if (!small_periodic) {
-          w = build_cell_avx512<D>(sorted_x_.data(), cell_items_.data(), cell_start_[c], s1, xi, sh, R2, i, bj, br, w);
+        if (avx512::kAvailable && !small_periodic) {
+          w = avx512::build_cell<D>(sorted_x_.data(), cell_items_.data(), cell_start_[c], s1, xi, sh, R2, i, bj, br, w);
           continue;
         }
-#endif
         for (Index s = cell_start_[c]; s < s1; ++s) {
           const Vec<D> d = small_periodic ? image.apply(xi - sorted_x_[s]) : Vec<D>((xi - sorted_x_[s]) - sh);
           const double r2 = d.squaredNorm();
@@ -503,6 +308,64 @@ template <int D>
 void NeighbourSearch<D>::select(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius,
                                 NeighbourList<D>& out) const {
   select_impl<false>(x, n, verlet, radius, out, 0, nullptr);
+}
+
+// One row of select() without vector intrinsics: the candidates kb..ke of the Verlet row of a
+// particle at xi, kept by r^2 < r2_max (Banded: the inner band r^2 < r2_in to the row at w, the
+// outer to bj, br at *o), each stored as r^2 (the caller takes the square roots per chunk).
+template <int D, bool Banded>
+[[gnu::always_inline]] static inline Index select_row_scalar(const Vec<D>* x, const Vec<D>& xi, const Index* vj, Index kb, Index ke,
+                                                             unsigned wrap_axes, const Domain<D>& dom, double r2_max,
+                                                             [[maybe_unused]] double R2_in, Index* oj, double* orr, Index w,
+                                                             [[maybe_unused]] Index* bj, [[maybe_unused]] double* br,
+                                                             [[maybe_unused]] Index* o) {
+  // The Verlet list streams from L3 or memory (the passes between two selects evict it), and
+  // waiting on it was a third of the loop: fetch 1 kB ahead.
+  for (Index k = kb; k < ke; k += 16) __builtin_prefetch(vj + k + 256);
+  Index ob = 0;  // the outer band's count, in a local: through o it might alias the stores
+  // Two loops, with and without the minimum image, and the positions read as plain doubles:
+  // a branch on the row's wrap inside the loop made GCC spill d to the stack and reload it per
+  // candidate.
+  auto candidates = [&](auto wrapped) {
+    constexpr bool kWrap = decltype(wrapped)::value;
+    const double* const xb = x[0].data();
+    double xiq[D], Lq[D];
+    bool pq[D];
+    for (int q = 0; q < D; ++q) {
+      xiq[q] = xi[q];
+      Lq[q] = dom.hi[q] - dom.lo[q];
+      pq[q] = (wrap_axes >> q & 1u) != 0;  // the axes this row may wrap on (NeighbourList::wrap)
+    }
+    for (Index k = kb; k < ke; ++k) {
+      const Index jj = vj[k];
+      const double* const xj = xb + static_cast<std::ptrdiff_t>(D) * jj;
+      double r2 = 0;
+      for (int q = 0; q < D; ++q) {
+        double d = xiq[q] - xj[q];
+        if constexpr (kWrap) {
+          if (pq[q]) d = Domain<D>::nearest_image(d, Lq[q]);
+        }
+        r2 = q == 0 ? d * d : r2 + d * d;
+      }
+      // Written always, kept by advancing w: no branch to mispredict on a disordered particle
+      // set (twice as fast there as a branch); the slot past a row's last pair lies in its
+      // Verlet room and is overwritten by the next row or left unused.
+      oj[w] = jj;
+      orr[w] = r2;  // r once the chunk is done
+      if constexpr (Banded) {
+        bj[ob] = jj;
+        br[ob] = r2;
+        ob += r2 < r2_max && !(r2 < R2_in);
+        w += r2 < R2_in;
+      } else {
+        w += r2 < r2_max;
+      }
+    }
+  };
+  if (wrap_axes != 0) candidates(std::true_type{});
+  else candidates(std::false_type{});
+  if constexpr (Banded) *o += ob;
+  return w;
 }
 
 // Particles per chunk of select(): one span each, and the unit of the fused kernel fill.
@@ -557,9 +420,7 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
     // The end of this chunk's room: the rows of the next chunk start there (another thread's).
     [[maybe_unused]] const Index limit = ie < n ? voff[ie] : static_cast<Index>(room);
     [[maybe_unused]] const Index vtotal = static_cast<Index>(room);
-#ifdef MENISCUS_SELECT_AVX512
-    const SelectConsts<D> cs(dom, r2_max, R2_in);
-#endif
+    const avx512::SelectConsts<D> cs(dom, r2_max, R2_in);
     for (Index i = ib; i < ie; ++i) {
       const Vec<D> xi = x[i];
       wrap[i] = wrap_axes(xi);
@@ -583,55 +444,8 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
         bj = band->j.data();
         br = band->r.data();
       }
-#ifdef MENISCUS_SELECT_AVX512
-      if constexpr (Banded) w = select_row_avx512<D, true>(x, xi, vj, kb, ke, wrap[i], cs, oj, orr, w, limit, vtotal, bj, br, &o);
-      else w = select_row_avx512<D>(x, xi, vj, kb, ke, wrap[i], cs, oj, orr, w, limit, vtotal);
-#else
-      // The Verlet list streams from L3 or memory (the passes between two selects evict it), and
-      // waiting on it was a third of the loop: fetch 1 kB ahead.
-      for (Index k = kb; k < ke; k += 16) __builtin_prefetch(vj + k + 256);
-      // Two loops, with and without the minimum image, and the positions read as plain doubles:
-      // a branch on the row's wrap inside the loop made GCC spill d to the stack and reload it per
-      // candidate.
-      auto candidates = [&](auto wrapped) {
-        constexpr bool kWrap = decltype(wrapped)::value;
-        const double* const xb = x[0].data();
-        double xiq[D], Lq[D];
-        bool pq[D];
-        for (int q = 0; q < D; ++q) {
-          xiq[q] = xi[q];
-          Lq[q] = dom.hi[q] - dom.lo[q];
-          pq[q] = (wrap[i] >> q & 1u) != 0;  // the axes this row may wrap on (NeighbourList::wrap)
-        }
-        for (Index k = kb; k < ke; ++k) {
-          const Index jj = vj[k];
-          const double* const xj = xb + static_cast<std::ptrdiff_t>(D) * jj;
-          double r2 = 0;
-          for (int q = 0; q < D; ++q) {
-            double d = xiq[q] - xj[q];
-            if constexpr (kWrap) {
-              if (pq[q]) d = Domain<D>::nearest_image(d, Lq[q]);
-            }
-            r2 = q == 0 ? d * d : r2 + d * d;
-          }
-          // Written always, kept by advancing w: no branch to mispredict on a disordered particle
-          // set (twice as fast there as a branch); the slot past a row's last pair lies in its
-          // Verlet room and is overwritten by the next row or left unused.
-          oj[w] = jj;
-          orr[w] = r2;  // r once the chunk is done
-          if constexpr (Banded) {
-            bj[o] = jj;
-            br[o] = r2;
-            o += r2 < r2_max && !(r2 < R2_in);
-            w += r2 < R2_in;
-          } else {
-            w += r2 < r2_max;
-          }
-        }
-      };
-      if (wrap[i] != 0) candidates(std::true_type{});
-      else candidates(std::false_type{});
-#endif
+      if constexpr (avx512::kAvailable) w = avx512::select_row<D, Banded>(x, xi, vj, kb, ke, wrap[i], cs, oj, orr, w, limit, vtotal, bj, br, &o);
+      else w = select_row_scalar<D, Banded>(x, xi, vj, kb, ke, wrap[i], dom, r2_max, R2_in, oj, orr, w, bj, br, &o);
       if constexpr (Banded) {
         // The inner band ends here; the outer follows it, each in Verlet order.
         inner_ends[i] = w;
@@ -641,21 +455,25 @@ void NeighbourSearch<D>::select_impl(const Vec<D>* x, Index n, const NeighbourLi
       }
       oend[i] = w;
     }
-    // The square roots in one contiguous, vectorised sweep: one per pair in the loop above, each
-    // of ~20 cycles' latency, took half of this function's time.
-#ifndef MENISCUS_SELECT_AVX512
+    // The scalar rows leave r^2: the square roots in one contiguous, vectorised sweep (one per pair
+    // in the row loop, each of ~20 cycles' latency, took half of this function's time).
+    if constexpr (!avx512::kAvailable) {
 #pragma omp simd
-    for (Index k = w0; k < w; ++k) orr[k] = std::sqrt(orr[k]);
-#endif
-    out.spans[c] = {static_cast<std::size_t>(w0), static_cast<std::size_t>(w)};
-    if (kernel && w > w0) {
-      // The chunk's r is still in cache: W and dW/dr/r now, not in a pass of their own.
-      const bool timed = omp_get_thread_num() == 0;
-      const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-      for (const Fused& fc : fused_) kernel->evaluate(orr + w0, static_cast<std::size_t>(w - w0), fc.h, fc.w + w0, fc.f + w0);
-      if (timed) *kernel_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      for (Index k = w0; k < w; ++k) orr[k] = std::sqrt(orr[k]);
     }
+    out.spans[c] = {static_cast<std::size_t>(w0), static_cast<std::size_t>(w)};
+    // The chunk's r is still in cache: W and dW/dr/r now, not in a pass of their own.
+    if (kernel && w > w0) fill_fused(*kernel, orr, static_cast<std::size_t>(w0), static_cast<std::size_t>(w), kernel_s);
   }
+}
+
+template <int D>
+void NeighbourSearch<D>::fill_fused(const Kernel& kernel, const double* r, std::size_t b, std::size_t e, double* kernel_s) const {
+  // Timed on the first thread only: its share of the fill stands for the wall time of all of them.
+  const bool timed = omp_get_thread_num() == 0;
+  const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  for (const Fused& fc : fused_) kernel.evaluate(r + b, e - b, fc.h, fc.w + b, fc.f + b);
+  if (timed) *kernel_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // The distinct supports of nl's classes narrower than the widest, ascending (the band edges). The

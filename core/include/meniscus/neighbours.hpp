@@ -153,6 +153,9 @@ class NeighbourSearch {
     double *w, *f;
   };
   mutable std::vector<Fused> fused_;
+  // The kernel step of select_classes: W and f of every fused class over the pairs b..e of one
+  // chunk, right after the chunk's rows (its r still in cache); seconds added to *kernel_s.
+  void fill_fused(const Kernel& kernel, const double* r, std::size_t b, std::size_t e, double* kernel_s) const;
   template <bool Banded>
   void select_impl(const Vec<D>* x, Index n, const NeighbourList<D>& verlet, double radius, NeighbourList<D>& out,
                    double inner_radius, Index* inner_ends, const Kernel* kernel = nullptr, double* kernel_s = nullptr) const;
