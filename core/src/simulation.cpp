@@ -8,12 +8,29 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 namespace meniscus {
 
+// Debug builds check every field an equation touches against its fields(); Release builds when
+// MENISCUS_CHECK_FIELDS=1 (a string compare per equation and field fetched, never per particle).
+static bool field_checks() {
+#ifndef NDEBUG
+  return true;
+#else
+  static const bool on = [] {
+    const char* e = std::getenv("MENISCUS_CHECK_FIELDS");
+    return e != nullptr && std::string(e) == "1";
+  }();
+  return on;
+#endif
+}
+
 template <int D>
 StageContext<D> Simulation<D>::context(const Eq& e) {
-  StageContext<D> c{&store, &neighbours.pairs(), e.cls, &phases, &domain, &globals};
+  StageContext<D> c(&store, &neighbours.pairs(), e.cls, &phases, &domain, &globals);
+  c.check_fields = field_checks();
   c.t = t;
   c.dt = dt;
   c.h = e.h;
@@ -25,7 +42,7 @@ StageContext<D> Simulation<D>::context(const Eq& e) {
 
 template <int D>
 MetricContext<D> Simulation<D>::metric_context() const {
-  return MetricContext<D>{&store, &neighbours.pairs(), &phases, &domain, t, dx, h, &globals, tf};
+  return MetricContext<D>(&store, &neighbours.pairs(), &phases, &domain, t, dx, h, &globals, tf);
 }
 
 template <int D>

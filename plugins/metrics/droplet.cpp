@@ -34,14 +34,14 @@ void check_phases(const PhaseTable& ph, int inner, int outer, const char* metric
 // the phase has no particle.
 template <int D>
 bool phase_centre(const MetricContext<D>& c, int phase, Vec<D>& out) {
-  const Vec<D>* x = c.store->vector("x");
-  const double* m = c.store->scalar("m");
-  const int* ph = c.store->integer("phase");
+  const Vec<D>* x = c.vector("x");
+  const double* m = c.scalar("m");
+  const int* ph = c.integer("phase");
   const Domain<D>& dom = *c.domain;
   const Vec<D> L = dom.length();
   Vec<D> sx = Vec<D>::Zero(), sc = Vec<D>::Zero(), ss = Vec<D>::Zero();
   double M = 0;
-  for (Index i = 0; i < c.store->size(); ++i) {
+  for (Index i = 0; i < c.n(); ++i) {
     if (ph[i] != phase) continue;
     M += m[i];
     for (int k = 0; k < D; ++k) {
@@ -67,7 +67,7 @@ bool phase_centre(const MetricContext<D>& c, int phase, Vec<D>& out) {
   }
   dom.wrap(c0);
   Vec<D> d = Vec<D>::Zero();  // refine: c = c0 + sum m sep(x, c0) / M
-  for (Index i = 0; i < c.store->size(); ++i)
+  for (Index i = 0; i < c.n(); ++i)
     if (ph[i] == phase) d += m[i] * dom.separation(x[i], c0);
   out = c0 + d / M;
   dom.wrap(out);
@@ -76,9 +76,9 @@ bool phase_centre(const MetricContext<D>& c, int phase, Vec<D>& out) {
 
 template <int D>
 Index count_phase(const MetricContext<D>& c, int phase) {
-  const int* ph = c.store->integer("phase");
+  const int* ph = c.integer("phase");
   Index n = 0;
-  for (Index i = 0; i < c.store->size(); ++i) n += ph[i] == phase;
+  for (Index i = 0; i < c.n(); ++i) n += ph[i] == phase;
   return n;
 }
 
@@ -139,12 +139,12 @@ class LaplacePressure : public Metric<D> {
     check_phases(*c.phases, inner_, outer_, "laplace_pressure");
     const double sigma = c.phases->sigma_of(inner_, outer_);
     const double mu = c.phases->rho0[outer_] * c.phases->nu[outer_];
-    const Vec<D>* x = c.store->vector("x");
-    const Vec<D>* v = c.store->vector("v");
-    const double* p = c.store->scalar("p");
-    const double* m = c.store->scalar("m");
-    const double* rho = c.store->scalar("rho");
-    const int* ph = c.store->integer("phase");
+    const Vec<D>* x = c.vector("x");
+    const Vec<D>* v = c.vector("v");
+    const double* p = c.scalar("p");
+    const double* m = c.scalar("m");
+    const double* rho = c.scalar("rho");
+    const int* ph = c.integer("phase");
     const double margin = margin_ >= 0 ? margin_ : 2 * c.h;
     if (window_ < 0) {
       double c0 = 0;
@@ -157,7 +157,7 @@ class LaplacePressure : public Metric<D> {
     last_t_ = c.t;
     vmax_ = 0;
     double area = 0;
-    for (Index i = 0; i < c.store->size(); ++i) {
+    for (Index i = 0; i < c.n(); ++i) {
       vmax_ = std::max(vmax_, v[i].norm());
       if (ph[i] == inner_) area += m[i] / rho[i];  // A = sum m/rho (3D: the volume)
     }
@@ -173,7 +173,7 @@ class LaplacePressure : public Metric<D> {
     dp_exact_ = (D == 2 ? 1.0 : 2.0) * sigma / R;  // Laplace: sigma/R (2D), 2 sigma/R (3D)
     double s_in = 0, s_out = 0;
     long k_in = 0, k_out = 0;
-    for (Index i = 0; i < c.store->size(); ++i) {
+    for (Index i = 0; i < c.n(); ++i) {
       const double r = c.domain->separation(x[i], ctr).norm();
       if (ph[i] == inner_ && r < R - margin) { s_in += p[i]; ++k_in; }
       else if (ph[i] == outer_ && r > R + margin) { s_out += p[i]; ++k_out; }
@@ -276,12 +276,12 @@ class DropletShape : public Metric<D> {
   std::vector<std::string> names() const override { return {"circularity", "area_drift", "ke_final_over_peak"}; }
   void sample(const MetricContext<D>& c) override {
     check_phases(*c.phases, inner_, outer_, "droplet_shape");
-    const Vec<D>* x = c.store->vector("x");
-    const Vec<D>* v = c.store->vector("v");
-    const double* m = c.store->scalar("m");
-    const double* rho = c.store->scalar("rho");
-    const int* ph = c.store->integer("phase");
-    const Index n = c.store->size();
+    const Vec<D>* x = c.vector("x");
+    const Vec<D>* v = c.vector("v");
+    const double* m = c.scalar("m");
+    const double* rho = c.scalar("rho");
+    const int* ph = c.integer("phase");
+    const Index n = c.n();
     double ke = 0, area = 0;
     for (Index i = 0; i < n; ++i) {
       ke += 0.5 * m[i] * v[i].squaredNorm();
@@ -299,12 +299,11 @@ class DropletShape : public Metric<D> {
     std::vector<double> sum(static_cast<std::size_t>(nphi) * nth, 0.0);
     std::vector<long> cnt(sum.size(), 0);
     const double rc = contact_ * c.dx;
-    const auto& nl = *c.nl;
-    for (Index i = 0; i < n && i < nl.particles(); ++i) {
+    for (Index i = 0; i < n && i < c.pair_rows(); ++i) {
       if (ph[i] != inner_) continue;
       bool iface = false;
-      for (Index k = nl.offsets[i]; k < nl.ends[i] && !iface; ++k)
-        iface = nl.j[k] != i && ph[nl.j[k]] == outer_ && nl.r[k] < rc;
+      for (const auto [j, r] : c.pairs(i))
+        if ((iface = j != i && ph[j] == outer_ && r < rc)) break;
       if (!iface) continue;
       const Vec<D> s = c.domain->separation(x[i], ctr);
       const double r = s.norm();
@@ -415,11 +414,11 @@ class OscillationPeriod : public Metric<D> {
     s_now_ = NAN;
     Vec<D> ctr;
     if (!phase_centre(c, inner_, ctr)) return;
-    const Vec<D>* x = c.store->vector("x");
-    const double* m = c.store->scalar("m");
-    const int* ph = c.store->integer("phase");
+    const Vec<D>* x = c.vector("x");
+    const double* m = c.scalar("m");
+    const int* ph = c.integer("phase");
     double ixx = 0, iyy = 0, M = 0;
-    for (Index i = 0; i < c.store->size(); ++i) {
+    for (Index i = 0; i < c.n(); ++i) {
       if (ph[i] != inner_) continue;
       const Vec<D> s = c.domain->separation(x[i], ctr);
       ixx += m[i] * s[a_] * s[a_];

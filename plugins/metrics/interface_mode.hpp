@@ -35,13 +35,13 @@ struct Mode {
 // Mode k of the interface from the volume integral of the file comment (x along axis 0).
 template <int D>
 Mode interface_mode(const MetricContext<D>& c, int below, int above, double k, double x0) {
-  const Vec<D>* x = c.store->vector("x");
-  const double* m = c.store->scalar("m");
-  const int* ph = c.store->integer("phase");
-  const int* wall = c.store->has("wall") ? c.store->integer("wall") : nullptr;
+  const Vec<D>* x = c.vector("x");
+  const double* m = c.scalar("m");
+  const int* ph = c.integer("phase");
+  const int* wall = c.has("wall") ? c.integer("wall") : nullptr;
   const double* rho0 = c.phases->rho0.data();
   double sc = 0, ss = 0;
-  for (Index i = 0; i < c.store->size(); ++i) {
+  for (Index i = 0; i < c.n(); ++i) {
     if (wall && wall[i]) continue;
     const double sgn = ph[i] == below ? 1.0 : ph[i] == above ? -1.0 : 0.0;
     if (sgn == 0) continue;

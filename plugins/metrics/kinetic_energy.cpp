@@ -38,12 +38,12 @@ class KineticEnergy : public Metric<D> {
   }
   std::vector<std::string> names() const override { return {"ke_rel_change_max", "mixing_fraction", "ke_log10_mean"}; }
   void sample(const MetricContext<D>& c) override {
-    const Vec<D>* x = c.store->vector("x");
-    const Vec<D>* v = c.store->vector("v");
-    const double* m = c.store->scalar("m");
-    const int* ph = c.store->integer("phase");
-    const int* id = c.store->integer("id");
-    const Index n = c.store->size();
+    const Vec<D>* x = c.vector("x");
+    const Vec<D>* v = c.vector("v");
+    const double* m = c.scalar("m");
+    const int* ph = c.integer("phase");
+    const int* id = c.integer("id");
+    const Index n = c.n();
     const int ax = std::min(axis_, D - 1);
     double ke = 0;
     for (Index i = 0; i < n; ++i) ke += 0.5 * m[i] * v[i].squaredNorm();  // KE = sum m |v|^2 / 2
@@ -75,18 +75,17 @@ class KineticEnergy : public Metric<D> {
     first_ = false;
 
     const double band = band_ >= 0 ? band_ : 2 * c.h;
-    const auto& nl = *c.nl;
-    const double rs = nl.classes.empty() ? kInf : nl.classes[0].support;
+    const double rs = c.support();
     long mixed = 0;
-    for (Index i = 0; i < n && i < nl.particles(); ++i) {
+    for (Index i = 0; i < n && i < c.pair_rows(); ++i) {
       bool far = true;
       for (double y : ys_) far = far && std::abs(wrap1(x[i][ax] - (y + shift))) > band;
       if (!far) continue;
       long nb = 0, other = 0;
-      for (Index q = nl.offsets[i]; q < nl.ends[i]; ++q) {
-        if (nl.j[q] == i || !(nl.r[q] < rs)) continue;
+      for (const auto [j, r] : c.pairs(i)) {
+        if (j == i || !(r < rs)) continue;
         ++nb;
-        other += ph[nl.j[q]] != ph[i];
+        other += ph[j] != ph[i];
       }
       if (nb > 0 && static_cast<double>(other) > share_ * static_cast<double>(nb)) ++mixed;
     }

@@ -46,8 +46,8 @@ class LargestVoid : public Metric<D> {
 
   double compute(const MetricContext<D>& c) {
     const Domain<D>& dom = *c.domain;
-    const Vec<D>* x = c.store->vector("x");
-    const Index n = c.store->size();
+    const Vec<D>* x = c.vector("x");
+    const Index n = c.n();
     const Vec<D> L = dom.length();
     // Cells of about dx: a particle's nearest neighbour lies within a few cells.
     for (int k = 0; k < D; ++k) {

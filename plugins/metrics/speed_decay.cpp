@@ -23,9 +23,9 @@ class SpeedDecay : public Metric<D> {
     return {"decay_rate", "decay_rate_exact", "decay_rate_rel_err", "speed_ratio_err"};
   }
   void sample(const MetricContext<D>& c) override {
-    const Vec<D>* v = c.store->vector("v");
+    const Vec<D>* v = c.vector("v");
     double vmax = 0;
-    for (Index i = 0; i < c.store->size(); ++i) vmax = std::max(vmax, v[i].norm());
+    for (Index i = 0; i < c.n(); ++i) vmax = std::max(vmax, v[i].norm());
     if (n_ == 0) v0_ = vmax;
     if (v0_ > 0) ratio_err_ = std::max(ratio_err_, std::abs(vmax / v0_ / std::exp(-rate_ * c.t) - 1));
     ++n_;

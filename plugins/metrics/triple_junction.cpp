@@ -82,9 +82,9 @@ class TripleJunction : public Metric<D> {
       exact_ = {neumann(sul, su, sl), neumann(sl, su, sul), neumann(su, sl, sul)};
     }
     ang_ = {NAN, NAN, NAN};
-    const Vec<D>* x = c.store->vector("x");
-    const int* ph = c.store->integer("phase");
-    const Index n = c.store->size();
+    const Vec<D>* x = c.vector("x");
+    const int* ph = c.integer("phase");
+    const Index n = c.n();
     // Lens centre (periodic-aware: minimum-image offsets from one lens particle).
     Index i0 = -1;
     for (Index i = 0; i < n && i0 < 0; ++i)
@@ -101,16 +101,14 @@ class TripleJunction : public Metric<D> {
       if (ph[i] == lens_) half_width = std::max(half_width, std::abs(local(x[i]).x()));
     const double L = std::min(c.domain->length()[0], c.domain->length()[1]);
     std::vector<P2> up, lo, flat;
-    const auto& nl = *c.nl;
     const double rmax = pair_ * c.dx;
-    for (Index i = 0; i < n && i < nl.particles(); ++i) {
+    for (Index i = 0; i < n && i < c.pair_rows(); ++i) {
       const int a = ph[i];
       if (a != lens_ && a != upper_) continue;
-      for (Index q = nl.begin(i); q < nl.end(i); ++q) {
-        const Index j = nl.j[q];
-        if (!(nl.r[q] < rmax)) continue;
+      for (const auto [j, r] : c.pairs(i)) {
+        if (!(r < rmax)) continue;
         const int b = ph[j];
-        const Vec<D> mid = x[i] - 0.5 * nl.rij(i, q);  // midpoint of the pair (rij = x_i - x_j, minimum image)
+        const Vec<D> mid = x[i] - 0.5 * c.domain->separation(x[i], x[j]);  // midpoint of the pair (minimum image)
         const P2 m = local(mid);
         if (m.norm() > 0.25 * L + half_width) continue;  // the other interface of a periodic box
         if (a == lens_ && b == upper_) up.push_back(m);

@@ -42,15 +42,15 @@ class HydrostaticPressure : public Metric<D> {
   }
   std::vector<std::string> names() const override { return {"p_rel_err", "p_rel_err_rms", "samples"}; }
   void sample(const MetricContext<D>& c) override {
-    const Vec<D>* x = c.store->vector("x");
-    const double* p = c.store->scalar("p");
-    const int* ph = c.store->integer("phase");
-    const int* wall = c.store->has("wall") ? c.store->integer("wall") : nullptr;
+    const Vec<D>* x = c.vector("x");
+    const double* p = c.scalar("p");
+    const int* ph = c.integer("phase");
+    const int* wall = c.has("wall") ? c.integer("wall") : nullptr;
     const double H = depth_ > 0 ? depth_ : surface_ - c.domain->lo[axis_];
     const double band = exclude_ >= 0 ? exclude_ : 3 * c.h;
     double mx = 0, s2 = 0;
     long k = 0;
-    for (Index i = 0; i < c.store->size(); ++i) {
+    for (Index i = 0; i < c.n(); ++i) {
       if (wall && wall[i]) continue;
       const double y = x[i][axis_];
       if (y > surface_ - band) continue;
@@ -96,9 +96,9 @@ class WallPenetration : public Metric<D> {
   }
   std::vector<std::string> names() const override { return {"wall_penetration", "wall_penetration_max"}; }
   void sample(const MetricContext<D>& c) override {
-    const Vec<D>* x = c.store->vector("x");
-    const int* wall = c.store->integer("wall");
-    const Index n = c.store->size();
+    const Vec<D>* x = c.vector("x");
+    const int* wall = c.integer("wall");
+    const Index n = c.n();
     const Domain<D>& dom = *c.domain;
     std::array<bool, D> lo{}, hi{};
     for (Index i = 0; i < n; ++i)

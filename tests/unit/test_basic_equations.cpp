@@ -43,13 +43,7 @@ struct Bed {
   double support() const { return kernel->support_factor() * h; }
 
   meniscus::StageContext<2> ctx() {
-    meniscus::StageContext<2> c;
-    c.store = &store;
-    c.nl = &nl;
-    c.cls = 0;
-    c.phases = &phases;
-    c.domain = &domain;
-    c.globals = &globals;
+    meniscus::StageContext<2> c(&store, &nl, 0, &phases, &domain, &globals);
     c.h = h;
     c.dx = dx;
     c.dt = 0;

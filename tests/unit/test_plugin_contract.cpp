@@ -34,6 +34,35 @@ TEST(PluginContract, AGlobalTheEquationDidNotDeclareIsAnErrorAndIsNotCreated) {
   EXPECT_EQ(globals.count("c_snd"), 0u);
 }
 
+// A field fetched without being declared escapes the loader's dataflow check: with check_fields
+// (Debug builds, or MENISCUS_CHECK_FIELDS=1) it is an error that names the equation and the field.
+TEST(PluginContract, AFieldTheEquationDidNotDeclareIsAnErrorWhenChecked) {
+  meniscus::ParticleStore<2> store;
+  store.add(meniscus::S("rho"));
+  store.add(meniscus::S("p"));
+  store.add(meniscus::V("acc"));
+  store.resize(4);
+  std::map<std::string, double> globals;
+  meniscus::FieldUse use;
+  use.reads = {meniscus::S("rho")};
+  use.accumulates = {meniscus::V("acc")};
+  const std::string label = "forces/test_equation";
+  meniscus::StageContext<2> ctx(&store, nullptr, 0, nullptr, nullptr, &globals);
+  ctx.use = &use;
+  ctx.label = &label;
+  EXPECT_NE(ctx.scalar("p"), nullptr) << "unchecked, any allocated column is returned";
+  ctx.check_fields = true;
+  EXPECT_EQ(ctx.scalar("rho"), store.scalar("rho"));
+  EXPECT_EQ(ctx.vector("acc"), store.vector("acc"));
+  try {
+    ctx.scalar("p");
+    ADD_FAILURE() << "an undeclared field was returned";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("forces/test_equation"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'p'"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 
 namespace {

@@ -80,6 +80,7 @@ class PairRange {
     double r;
   };
   PairRange(const NeighbourList<D>& nl, std::size_t cls, Index i) : nl_(nl), b_(nl.offsets[i]), e_(nl.end(i, cls)) {}
+  PairRange(const NeighbourList<D>& nl, Index i) : nl_(nl), b_(nl.offsets[i]), e_(nl.ends[i]) {}  // the whole row
   struct iterator {
     const NeighbourList<D>* nl;
     Index k;
@@ -98,25 +99,32 @@ class PairRange {
   Index b_, e_;
 };
 
+// What an equation's run() and dt_limit() see: the fields, the pairs of its smoothing-length class
+// and the globals, through accessors only (the store and the list's layout stay the core's).
 template <int D>
-struct StageContext {
-  ParticleStore<D>* store;
-  const NeighbourList<D>* nl;
-  std::size_t cls;  // this equation's smoothing-length class in nl
+class StageContext {
+ public:
+  StageContext(ParticleStore<D>* store, const NeighbourList<D>* nl, std::size_t cls, const PhaseTable* phases,
+               const Domain<D>* domain, std::map<std::string, double>* globals)
+      : cls(cls), phases(phases), domain(domain), store_(store), nl_(nl), globals_(globals) {}
+
+  std::size_t cls;  // this equation's smoothing-length class in the list
   const PhaseTable* phases;
   const Domain<D>* domain;
-  std::map<std::string, double>* globals;
   double t = 0, dt = 0, h = 0, dx = 0;
   const FieldUse* use = nullptr;  // what the running equation declared (fields()): global() checks against it
   const std::string* label = nullptr;  // "stage/id" of the running equation, for the error
+  // Field accesses checked against `use` too (a field read without being declared escapes the
+  // loader's dataflow check): on by default in Debug builds, or with MENISCUS_CHECK_FIELDS=1.
+  bool check_fields = false;
 
-  Index n() const { return store->size(); }
-  NeighbourRange<D> neighbours(Index i) const { return NeighbourRange<D>(*nl, nl->classes[cls], i); }
-  PairRange<D> pairs(Index i) const { return PairRange<D>(*nl, cls, i); }
-  double support() const { return nl->classes[cls].support; }  // the kernel support radius of this class
-  double* scalar(const std::string& f) const { return store->scalar(f); }
-  Vec<D>* vector(const std::string& f) const { return store->vector(f); }
-  int* integer(const std::string& f) const { return store->integer(f); }
+  Index n() const { return store_->size(); }
+  NeighbourRange<D> neighbours(Index i) const { return NeighbourRange<D>(*nl_, nl_->classes[cls], i); }
+  PairRange<D> pairs(Index i) const { return PairRange<D>(*nl_, cls, i); }
+  double support() const { return nl_->classes[cls].support; }  // the kernel support radius of this class
+  double* scalar(const std::string& f) const { declared(f); return store_->scalar(f); }
+  Vec<D>* vector(const std::string& f) const { declared(f); return store_->vector(f); }
+  int* integer(const std::string& f) const { declared(f); return store_->integer(f); }
   // A global scalar the equation declared in fields().global_reads or global_writes; any other name is a
   // logic error (a misspelt global would otherwise be created silently, and read as 0).
   double& global(const std::string& g) const {
@@ -124,13 +132,27 @@ struct StageContext {
         std::find(use->global_writes.begin(), use->global_writes.end(), g) == use->global_writes.end())
       throw std::logic_error("equation " + (label ? *label : std::string("?")) + " uses global '" + g +
                              "', which its fields() does not declare in global_reads or global_writes");
-    return (*globals)[g];
+    return (*globals_)[g];
   }
   // A global that an earlier stage may have published (c_sound from an EOS), or null: an optional read.
   const double* find_global(const std::string& g) const {
-    const auto it = globals->find(g);
-    return it == globals->end() ? nullptr : &it->second;
+    const auto it = globals_->find(g);
+    return it == globals_->end() ? nullptr : &it->second;
   }
+
+ private:
+  void declared(const std::string& f) const {
+    if (!check_fields || !use) return;
+    auto in = [&](const std::vector<FieldRef>& v) {
+      return std::any_of(v.begin(), v.end(), [&](const FieldRef& r) { return r.name == f; });
+    };
+    if (!in(use->reads) && !in(use->writes) && !in(use->accumulates))
+      throw std::logic_error("equation " + (label ? *label : std::string("?")) + " uses field '" + f +
+                             "', which its fields() does not declare in reads, writes or accumulates");
+  }
+  ParticleStore<D>* store_;
+  const NeighbourList<D>* nl_;
+  std::map<std::string, double>* globals_;
 };
 
 // for_each_particle(ctx, [&](Index i) { ... }): OpenMP over particles, static schedule (results do

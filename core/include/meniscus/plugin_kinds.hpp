@@ -35,14 +35,34 @@ class Integrator {
 // values (a row of metrics.csv, and of series.csv at outputs) and, after the last sample, the final
 // values that go into summary.json.
 template <int D>
-struct MetricContext {
-  const ParticleStore<D>* store;
-  const NeighbourList<D>* nl;
+class MetricContext {
+ public:
+  MetricContext(const ParticleStore<D>* store, const NeighbourList<D>* nl, const PhaseTable* phases, const Domain<D>* domain,
+                double t, double dx, double h, const std::map<std::string, double>* globals, double tf)
+      : phases(phases), domain(domain), t(t), dx(dx), h(h), globals(globals), tf(tf), store_(store), nl_(nl) {}
+
   const PhaseTable* phases;
   const Domain<D>* domain;
   double t, dx, h;
   const std::map<std::string, double>* globals;
   double tf = 0;  // the run's end time (a metric may do its costly part only at the last sample)
+
+  Index n() const { return store_->size(); }
+  bool has(const std::string& f) const { return store_->has(f); }
+  const double* scalar(const std::string& f) const { return store_->scalar(f); }
+  const Vec<D>* vector(const std::string& f) const { return store_->vector(f); }
+  const int* integer(const std::string& f) const { return store_->integer(f); }
+  // The pairs of particle i (self first) as (j, r), over the widest support in use, for a metric
+  // whose uses_neighbours() is true (the list is brought up to date for it); rows exist for
+  // particles i < pair_rows() only.
+  PairRange<D> pairs(Index i) const { return PairRange<D>(*nl_, i); }
+  Index pair_rows() const { return nl_->particles(); }
+  // The kernel support radius of smoothing-length class c (0: the scene's h when an equation uses it).
+  double support(std::size_t c = 0) const { return nl_->classes.size() > c ? nl_->classes[c].support : kInf; }
+
+ private:
+  const ParticleStore<D>* store_;
+  const NeighbourList<D>* nl_;
 };
 
 template <int D>
