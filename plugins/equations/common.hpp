@@ -73,6 +73,19 @@ class EquationOfState : public Equation<D> {
   }
 
  protected:
+  // p_a = pressure(rho_a, rho0[phase_a]) + p_b for every particle, then the global c_sound = c0: the
+  // part every EOS shares, so that one differs from another by its formula only.
+  template <class F>
+  void set_pressure(const StageContext<D>& ctx, F pressure) const {
+    const double* rho = ctx.scalar("rho");
+    const int* phase = ctx.integer("phase");
+    double* p = ctx.scalar("p");
+    const double* rho0 = ctx.phases->rho0.data();
+    const double pb = pb_;
+    for_each_particle(ctx.n(), [&](Index i) { p[i] = pressure(rho[i], rho0[phase[i]]) + pb; });
+    ctx.global("c_sound") = c0_;
+  }
+
   double c0_, pb_;
   double h_ = 0;
 };

@@ -27,16 +27,10 @@ class EosIsothermal : public EquationOfState<D> {
   }
 
   void run(const StageContext<D>& ctx) override {
-    const double* rho = ctx.scalar("rho");
-    const int* phase = ctx.integer("phase");
-    double* p = ctx.scalar("p");
-    const double* rho0 = ctx.phases->rho0.data();
-    const double c2 = this->c0_ * this->c0_, pb = this->pb_;
+    const double c2 = this->c0_ * this->c0_;
     // p = c_s^2 (rho - rho0) (reference doc, "SPH Formulations of Multiphase Flows: Equation of State")
-    for_each_particle(ctx.n(), [&](Index i) { p[i] = c2 * (rho[i] - rho0[phase[i]]) + pb; });
-    ctx.global("c_sound") = this->c0_;
+    this->set_pressure(ctx, [c2](double rho, double rho0) { return c2 * (rho - rho0); });
   }
-
 };
 
 }  // namespace

@@ -31,17 +31,9 @@ class EosTait : public EquationOfState<D> {
   }
 
   void run(const StageContext<D>& ctx) override {
-    const double* rho = ctx.scalar("rho");
-    const int* phase = ctx.integer("phase");
-    double* p = ctx.scalar("p");
-    const double* rho0 = ctx.phases->rho0.data();
-    const double b = this->c0_ * this->c0_ / gamma_, g = gamma_, pb = this->pb_;
+    const double b = this->c0_ * this->c0_ / gamma_, g = gamma_;
     // p = c0^2 rho0/gamma ((rho/rho0)^gamma - 1) (reference doc, "Equation of State"; Monaghan 1994)
-    for_each_particle(ctx.n(), [&](Index i) {
-      const double r0 = rho0[phase[i]];
-      p[i] = b * r0 * (std::pow(rho[i] / r0, g) - 1.0) + pb;
-    });
-    ctx.global("c_sound") = this->c0_;
+    this->set_pressure(ctx, [b, g](double rho, double rho0) { return b * rho0 * (std::pow(rho / rho0, g) - 1.0); });
   }
 
  private:

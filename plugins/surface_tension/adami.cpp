@@ -100,15 +100,13 @@ class AdamiColourGradient : public Equation<D> {
     Vec<D>* n = ctx.vector("n");
     const double inv_jump = inv_jump_;
     for_each_particle(ctx.n(), [&](Index i) {
-      const double Va = V[i], Va2 = Va * Va, ra = rho[i], ca = c[i];
-      Vec<D> g = Vec<D>::Zero();
+      const double Va = V[i], Va2 = Va * Va, ra = rho[i];
       // grad c_a = (1/V_a) sum_b (V_a^2 + V_b^2) (c~_ab - c_a) grad_a W_ab, c~_ab - c_a = rho_a (c_b - c_a)/(rho_a + rho_b)
       // ([A10] eqs. 14-15 with the colour index of [HA06])
-      for (const auto q : ctx.neighbours(i)) {
-        const double Vb = V[q.j];
-        const double cab = ra * (c[q.j] - ca) / (ra + rho[q.j]);
-        g += ((Va2 + Vb * Vb) * cab * q.f) * q.rij;
-      }
+      const Vec<D> g = colour_gradient_sum(ctx, i, c, [&](Index b, double dc) {
+        const double Vb = V[b];
+        return (Va2 + Vb * Vb) * (ra * dc / (ra + rho[b]));
+      });
       n[i] = (inv_jump / Va) * g;
     });
   }

@@ -16,11 +16,9 @@ inline double pair_volume(double Va, double Vb) { return 2.0 * Va * Vb / (Va + V
 // The SY11 colour gradient of particle i (shared by the normal and the Dirac delta).
 template <int D>
 Vec<D> sy11_gradient(const StageContext<D>& ctx, Index i, const double* c, const double* V, double inv_jump) {
-  const double ca = c[i], Va = V[i];
-  Vec<D> g = Vec<D>::Zero();
+  const double Va = V[i];
   // grad C_a = sum_b 2/(psi_a + psi_b) (C_b - C_a) grad_a W_ab ([SY11] eq. 13)
-  for (const auto q : ctx.neighbours(i)) g += (pair_volume(Va, V[q.j]) * (c[q.j] - ca) * q.f) * q.rij;
-  return inv_jump * g;
+  return inv_jump * colour_gradient_sum(ctx, i, c, [&](Index b, double dc) { return pair_volume(Va, V[b]) * dc; });
 }
 
 template <int D>

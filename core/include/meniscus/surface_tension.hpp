@@ -1,7 +1,7 @@
 #pragma once
 // Shared pieces of the surface-tension plugins, installed so that an out-of-tree variant uses the same
 // ones: the neighbour volume weights (m_b/rho_b or the number-density volume V_b), the curvature's
-// extension to the band's tails, the surface-tension coefficient a particle feels, the colour jump
+// extension to the band's tails, the colour-gradient sum, the surface-tension coefficient a particle feels, the colour jump
 // [c], and the capillary time-step limit (examples/toy_plugin/capped_csf.cpp uses them).
 //
 // Conventions used by every plugin of this folder (see the reference doc, Kurapati 2017,
@@ -107,6 +107,19 @@ void extend_curvature(const StageContext<D>& ctx, const Vol vol, const double* N
     }
     kappa[i] = f > 0 ? s / f : 0.0;
   });
+}
+
+// ---- colour gradient ---------------------------------------------------------------------------
+
+// sum_b w_ab (c_b - c_a) grad_a W_ab for particle a: the loop the colour-gradient forms share, each
+// giving its pair term pair(b, c_b - c_a) = w_ab (c_b - c_a) (Shadloo-Yildiz's 2/(psi_a + psi_b), Adami's
+// (V_a^2 + V_b^2) rho_a/(rho_a + rho_b)).
+template <int D, class Pair>
+Vec<D> colour_gradient_sum(const StageContext<D>& ctx, Index a, const double* c, Pair&& pair) {
+  const double ca = c[a];
+  Vec<D> g = Vec<D>::Zero();
+  for (const auto q : ctx.neighbours(a)) g += (pair(q.j, c[q.j] - ca) * q.f) * q.rij;
+  return g;
 }
 
 // ---- colour jump and surface tension coefficient -----------------------------------------------
