@@ -183,10 +183,10 @@ std::unique_ptr<Simulation<D>> bench_simulation(const std::string& scheme, long 
 template <int D>
 double warm_up(Simulation<D>& sim) {
   sim.evaluate();
-  sim.integrator->init(sim);
+  sim.init_integrator();
   const double dt = 0.5 * sim.stable_dt();
   if (sim.neighbours.settings().reorder_every > 0) sim.reorder_if_disordered();
-  for (int k = 0; k < 5; ++k) sim.integrator->step(sim, dt);
+  for (int k = 0; k < 5; ++k) sim.advance(dt);
   return dt;
 }
 
@@ -212,7 +212,7 @@ void BM_Step(benchmark::State& st) {
   long steps = 0;
   const auto t0 = clock::now();
   for (auto _ : st) {
-    sim->integrator->step(*sim, dt);
+    sim->advance(dt);
     ++steps;
   }
   const double plain_s = std::chrono::duration<double>(clock::now() - t0).count() / std::max(1L, steps);
@@ -225,7 +225,7 @@ void BM_Step(benchmark::State& st) {
   if (sim->neighbours.settings().reorder_every > 0) {
     const auto t1 = clock::now();
     reordered = sim->reorder_if_disordered();
-    sim->integrator->step(*sim, dt);
+    sim->advance(dt);
     reorder_s = std::chrono::duration<double>(clock::now() - t1).count();
     reo = sim->timers;
   }
@@ -312,7 +312,7 @@ void BM_ThreadAlternation(benchmark::State& st) {
       sim->timers.clear();
       const auto t0 = clock::now();
       if (sim->neighbours.settings().reorder_every > 0) sim->reorder_if_disordered();
-      for (long k = 0; k < seg; ++k) sim->integrator->step(*sim, dt);
+      for (long k = 0; k < seg; ++k) sim->advance(dt);
       s[threads] = std::chrono::duration<double>(clock::now() - t0).count();
       parts[threads] = sim->timers;
     }
@@ -383,7 +383,7 @@ void BM_SizeAlternation(benchmark::State& st) {
       const auto t0 = clock::now();
       for (long k = 0; k < c.steps_per_segment; ++k, ++c.steps) {
         if (sim.neighbours.settings().reorder_every > 0 && c.steps % sim.neighbours.settings().reorder_every == 0) sim.reorder_if_disordered();
-        sim.integrator->step(sim, c.dt);
+        sim.advance(c.dt);
       }
       const double s = std::chrono::duration<double>(clock::now() - t0).count();
       c.us.push_back(1e6 * s / (static_cast<double>(sim.store.size()) * c.steps_per_segment));

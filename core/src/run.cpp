@@ -491,7 +491,7 @@ class Runner {
       read_checkpoint(opt_.restart, sim);  // rates of the last evaluation come with the fields
     } else {
       sim.evaluate();
-      sim.integrator->init(sim);
+      sim.init_integrator();
     }
     const Totals<D> tot = totals(sim);
     ke_ref_ = health_.ke_reference == 0 ? tot.ke : health_.ke_reference;
@@ -535,7 +535,7 @@ class Runner {
       sim.dt = sim.next_dt();
       {
         ScopedTimer tm(sim.timers["step"]);
-        sim.integrator->step(sim, sim.dt);
+        sim.advance(sim.dt);
       }
       sim.t += sim.dt;
       ++sim.step;

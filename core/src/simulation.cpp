@@ -135,6 +135,31 @@ double Simulation<D>::next_dt() {
   return d;
 }
 
+template <int D>
+void Simulation<D>::init_integrator() {
+  integrator->init(IntegratorContext<D>(*this));
+}
+
+template <int D>
+void Simulation<D>::advance(double step_dt) {
+  integrator->step(IntegratorContext<D>(*this), step_dt);
+}
+
+template <int D>
+const std::vector<IntegratedPair>& IntegratorContext<D>::integrated() const { return sim_.integrated; }
+template <int D>
+Index IntegratorContext<D>::n() const { return sim_.store.size(); }
+template <int D>
+double* IntegratorContext<D>::scalar(const std::string& f) const { return sim_.store.scalar(f); }
+template <int D>
+Vec<D>* IntegratorContext<D>::vector(const std::string& f) const { return sim_.store.vector(f); }
+template <int D>
+void IntegratorContext<D>::evaluate() const { sim_.evaluate(); }
+template <int D>
+void IntegratorContext<D>::wrap_positions() const { sim_.wrap_positions(); }
+
+template class IntegratorContext<2>;
+template class IntegratorContext<3>;
 template class Simulation<2>;
 template class Simulation<3>;
 

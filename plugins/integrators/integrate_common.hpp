@@ -1,15 +1,14 @@
 #pragma once
 // y = a + c * rate over every integrated pair of a given kind; shared by the integrators.
-#include <meniscus/simulation.hpp>
+#include <meniscus/plugin_kinds.hpp>
 
 namespace meniscus::integrate {
 
 // For each pair p (optionally only those with state != "x" or == "x"):
 //   state = base(state) + c * rate, where base is the field named `prefix + state` or the state itself.
 template <int D>
-void axpy(Simulation<D>& sim, const IntegratedPair& p, const std::string& base_prefix, double c) {
-  auto& st = sim.store;
-  const Index n = st.size();
+void axpy(const IntegratorContext<D>& st, const IntegratedPair& p, const std::string& base_prefix, double c) {
+  const Index n = st.n();
   const std::string base = base_prefix.empty() ? p.state : p.state + base_prefix;
   if (p.kind == FieldKind::Vector) {
     Vec<D>* y = st.vector(p.state);
@@ -25,9 +24,8 @@ void axpy(Simulation<D>& sim, const IntegratedPair& p, const std::string& base_p
 }
 
 template <int D>
-void save(Simulation<D>& sim, const IntegratedPair& p, const std::string& suffix) {
-  auto& st = sim.store;
-  const Index n = st.size();
+void save(const IntegratorContext<D>& st, const IntegratedPair& p, const std::string& suffix) {
+  const Index n = st.n();
   if (p.kind == FieldKind::Vector) {
     const Vec<D>* y = st.vector(p.state);
     Vec<D>* y0 = st.vector(p.state + suffix);

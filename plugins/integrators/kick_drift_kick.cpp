@@ -17,28 +17,28 @@ class KickDriftKick : public Integrator<D> {
             "like velocities; a position rate dx_dt = v + dv (transport velocity, XSPH) is kicked with v. One rate evaluation per step, no stored copies.",
             "Verlet 1967; Swope et al. 1982 (J. Chem. Phys. 76:637)", {}};
   }
-  void step(Simulation<D>& sim, double dt) override {
-    kick(sim, 0.5 * dt);
-    for (auto& p : sim.integrated)
-      if (p.state == "x") integrate::axpy(sim, p, "", dt);
-    sim.evaluate();
-    kick(sim, 0.5 * dt);
-    sim.wrap_positions();
+  void step(const IntegratorContext<D>& ctx, double dt) override {
+    kick(ctx, 0.5 * dt);
+    for (auto& p : ctx.integrated())
+      if (p.state == "x") integrate::axpy(ctx, p, "", dt);
+    ctx.evaluate();
+    kick(ctx, 0.5 * dt);
+    ctx.wrap_positions();
   }
 
  private:
   // A position rate other than v (transport velocity, XSPH) was evaluated as v + dv with the v of
   // that moment; it gets the same kicks as v so that the drift uses v^{n+1/2} + dv, not a stale v.
-  static void kick(Simulation<D>& sim, double c) {
+  static void kick(const IntegratorContext<D>& ctx, double c) {
     const IntegratedPair* xp = nullptr;
     const IntegratedPair* vp = nullptr;
-    for (auto& p : sim.integrated) {
+    for (auto& p : ctx.integrated()) {
       if (p.state == "x") xp = &p;
       if (p.state == "v") vp = &p;
     }
-    if (xp && vp && xp->rate != "v") integrate::axpy(sim, {xp->rate, vp->rate, FieldKind::Vector}, "", c);
-    for (auto& p : sim.integrated)
-      if (p.state != "x") integrate::axpy(sim, p, "", c);
+    if (xp && vp && xp->rate != "v") integrate::axpy(ctx, {xp->rate, vp->rate, FieldKind::Vector}, "", c);
+    for (auto& p : ctx.integrated())
+      if (p.state != "x") integrate::axpy(ctx, p, "", c);
   }
 };
 MENISCUS_REGISTER_INTEGRATOR(KickDriftKick);

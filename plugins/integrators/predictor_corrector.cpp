@@ -22,13 +22,13 @@ class PredictorCorrector : public Integrator<D> {
     for (auto& p : pairs) out.push_back({p.state + "_start", p.kind});
     return out;
   }
-  void step(Simulation<D>& sim, double dt) override {
-    for (auto& p : sim.integrated) integrate::save(sim, p, "_start");
+  void step(const IntegratorContext<D>& ctx, double dt) override {
+    for (auto& p : ctx.integrated()) integrate::save(ctx, p, "_start");
     // Pairs are ordered x first: x is predicted with v_n before v moves.
-    for (auto& p : sim.integrated) integrate::axpy(sim, p, "_start", 0.5 * dt);
-    sim.evaluate();
-    for (auto& p : sim.integrated) integrate::axpy(sim, p, "_start", dt);
-    sim.wrap_positions();
+    for (auto& p : ctx.integrated()) integrate::axpy(ctx, p, "_start", 0.5 * dt);
+    ctx.evaluate();
+    for (auto& p : ctx.integrated()) integrate::axpy(ctx, p, "_start", dt);
+    ctx.wrap_positions();
   }
 };
 MENISCUS_REGISTER_INTEGRATOR(PredictorCorrector);

@@ -95,9 +95,9 @@ void exercise(const meniscus::SceneSource& src) {
   auto sim = meniscus::build_simulation<D>(src);
   // A scene that loads: one evaluation, one step and one metric sample.
   sim->evaluate();
-  sim->integrator->init(*sim);
+  sim->init_integrator();
   sim->dt = sim->next_dt();
-  sim->integrator->step(*sim, sim->dt);  // its evaluation leaves the neighbour list current
+  sim->advance(sim->dt);  // its evaluation leaves the neighbour list current
   auto mc = sim->metric_context();
   for (auto& m : sim->metrics) {
     m.metric->sample(mc);

@@ -178,11 +178,11 @@ void check_conservation(const std::string& form, const std::string& integrator) 
   };
   auto [p0, scale0, mass0] = momentum();
   sim->evaluate();
-  sim->integrator->init(*sim);
+  sim->init_integrator();
   for (int step = 0; step < (D == 2 ? 100 : 30); ++step) {
     if (step % 10 == 0) sim->reorder();
     sim->dt = 0.2 * sim->stable_dt();
-    sim->integrator->step(*sim, sim->dt);
+    sim->advance(sim->dt);
   }
   auto [p1, scale1, mass1] = momentum();
   EXPECT_LT((p1 - p0).norm() / scale0, 1e-12) << form << " " << integrator;

@@ -21,12 +21,12 @@ std::vector<Vec<2>> run(int threads, const std::string& scheme, const json& neig
   auto* v = sim->store.vector("v");
   for (Index i = 0; i < sim->store.size(); ++i) v[i] = Vec<2>(std::sin(17.0 * i), std::cos(5.0 * i));
   sim->evaluate();
-  sim->integrator->init(*sim);
+  sim->init_integrator();
   const int reorder_every = neighbours.value("reorder_every", 50);
   for (int step = 0; step < 40; ++step) {
     if (reorder_every > 0 && step % reorder_every == 0) sim->reorder();
     sim->dt = sim->next_dt();
-    sim->integrator->step(*sim, sim->dt);
+    sim->advance(sim->dt);
     sim->t += sim->dt;
   }
   if (rebuilds) *rebuilds = sim->neighbours.counts().rebuilds;

@@ -137,12 +137,12 @@ InterfaceStats interface_stats(const meniscus::Simulation<D>& sim, double R, con
 template <int D>
 bool advance(meniscus::Simulation<D>& sim, int steps) {
   sim.evaluate();
-  sim.integrator->init(sim);
+  sim.init_integrator();
   for (int k = 0; k < steps; ++k) {
     if (sim.neighbours.settings().reorder_every > 0 && sim.step % sim.neighbours.settings().reorder_every == 0) sim.reorder();
     sim.dt = sim.next_dt();
     if (!(sim.dt > 0)) return false;
-    sim.integrator->step(sim, sim.dt);
+    sim.advance(sim.dt);
     sim.t += sim.dt;
     ++sim.step;
   }
@@ -552,13 +552,13 @@ TEST(SurfaceTensionLaplace, StaticDropletPressureJump) {
     if (v.name == "momentum_conserving") continue;
     auto sim = load_with_scheme<2>("st_static_droplet.json", v.scheme);
     sim->evaluate();
-    sim->integrator->init(*sim);
+    sim->init_integrator();
     double sum = 0;
     int samples = 0;
     while (sim->t < sim->tf - 1e-12) {
       if (sim->step % 10 == 0) sim->reorder();
       sim->dt = sim->next_dt();
-      sim->integrator->step(*sim, sim->dt);
+      sim->advance(sim->dt);
       sim->t += sim->dt;
       ++sim->step;
       if (sim->step % 10 == 0 && sim->t >= 0.1) {

@@ -62,7 +62,7 @@ TEST(Walls, FaceWallsAreLayersOutsideTheDomainAndStayFixed) {
   for (int k = 0; k < 20; ++k) {
     const double dt = sim->next_dt();
     sim->dt = dt;
-    sim->integrator->step(*sim, dt);
+    sim->advance(dt);
     sim->t += dt;
     ++sim->step;
   }

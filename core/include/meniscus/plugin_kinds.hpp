@@ -18,6 +18,24 @@ struct IntegratedPair {
   FieldKind kind;
 };
 
+// What an integrator sees: the fields, the state/rate pairs the scheme integrates, and the two
+// things it asks of the core, the rates at the current state and the positions wrapped into the box.
+template <int D>
+class IntegratorContext {
+ public:
+  explicit IntegratorContext(Simulation<D>& sim) : sim_(sim) {}
+  const std::vector<IntegratedPair>& integrated() const;
+  Index n() const;
+  double* scalar(const std::string& f) const;
+  Vec<D>* vector(const std::string& f) const;
+  // Every rate of the scheme at the current state (neighbours, stages, wall rates zeroed).
+  void evaluate() const;
+  void wrap_positions() const;
+
+ private:
+  Simulation<D>& sim_;
+};
+
 template <int D>
 class Integrator {
  public:
@@ -26,9 +44,9 @@ class Integrator {
   // given the pairs the scheme integrates.
   virtual std::vector<FieldRef> fields(const std::vector<IntegratedPair>&) const { return {}; }
   // Called once before the first step; the rates are already evaluated at t = 0.
-  virtual void init(Simulation<D>&) {}
-  // Advance by dt. Must call sim.evaluate() to get rates at new positions.
-  virtual void step(Simulation<D>& sim, double dt) = 0;
+  virtual void init(const IntegratorContext<D>&) {}
+  // Advance by dt. Must call ctx.evaluate() to get rates at new positions.
+  virtual void step(const IntegratorContext<D>& ctx, double dt) = 0;
 };
 
 // Metrics are sampled at their own cadence (output.metrics_every); values() gives the current named

@@ -75,6 +75,9 @@ class Simulation {
   void reorder();
   bool reorder_if_disordered();
   void wrap_positions();
+  // The integrator's init() and one step() of dt, through an IntegratorContext.
+  void init_integrator();
+  void advance(double dt);
   // min over equations' dt_limit (times cfl); kInf when no equation limits it.
   double stable_dt();
   double next_dt();
