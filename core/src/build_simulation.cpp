@@ -147,6 +147,7 @@ class SceneBuilder {
   std::vector<FieldRef> all_fields;  // every field the store allocates
   std::vector<double> class_h;       // the distinct smoothing lengths of the equations (kernel classes)
   typename NeighbourCache<D>::Settings neighbour_settings;  // the scene's `neighbours` section
+  Domain<D> search_domain;  // the domain grown by the wall layers: the neighbour search's box
   std::array<bool, D> wall_lo{}, wall_hi{};
   int wall_layers = -1;  // -1: enough layers to fill the largest kernel support (set by size_neighbour_search)
   int wall_phase = 0;
@@ -592,10 +593,10 @@ class SceneBuilder {
     if (class_h.empty()) class_h.push_back(S_.h);
     const double radius = S_.kernel->support_factor() * h_max;
     check_support_fits(h_max, radius);
-    S_.search_domain = S_.domain;
+    search_domain = S_.domain;
     if (S_.walls) add_wall_band(radius);
     resolved["walls"] = walls_resolved;
-    S_.neighbours.configure(S_.domain, S_.search_domain, radius, neighbour_settings);
+    S_.neighbours.configure(S_.domain, search_domain, radius, neighbour_settings);
     S_.neighbours.set_kernel(S_.kernel.get());
     for (std::size_t c = 0; c < class_h.size(); ++c) {
       bool kernel_values = false;
@@ -630,8 +631,8 @@ class SceneBuilder {
     for (int k = 0; k < D; ++k) {
       band_lo[k] = wall_lo[k] ? wall_layers : 0;
       band_hi[k] = wall_hi[k] ? wall_layers : 0;
-      S_.search_domain.lo[k] -= band_lo[k] * S_.dx;
-      S_.search_domain.hi[k] += band_hi[k] * S_.dx;
+      search_domain.lo[k] -= band_lo[k] * S_.dx;
+      search_domain.hi[k] += band_hi[k] * S_.dx;
       const double L = S_.domain.length()[k];
       if ((wall_lo[k] || wall_hi[k]) && std::abs(std::lround(L / S_.dx) * S_.dx - L) > 1e-6 * S_.dx)
         spdlog::warn("{}: domain length {} along walled axis {} is not a multiple of dx = {}: the wall surface is at "

@@ -48,9 +48,8 @@ class Simulation {
   std::map<std::string, double> globals;
   // Solid walls (scene "walls" faces or regions with "wall": true): the int field "wall" (1 on wall
   // particles) exists only then, and only then does evaluate() zero the wall particles' rates so
-  // that no integrator moves them. `search_domain` is the domain grown by the wall layers.
+  // that no integrator moves them.
   bool walls = false;
-  Domain<D> search_domain;
 
   // Neighbours: one list per evaluation, shared by every equation.
   NeighbourCache<D> neighbours;
