@@ -16,10 +16,6 @@ gtest_discover_tests(meniscus_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit 
 add_test(NAME external_plugin
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external_plugin.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} $<TARGET_FILE:meniscus>)
 set_tests_properties(external_plugin PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")
-# The field contract: a plugin that fetches a field it did not declare, caught with MENISCUS_CHECK_FIELDS=1.
-add_test(NAME field_check
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/field_check.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} $<TARGET_FILE:meniscus>)
-set_tests_properties(field_check PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")
 add_test(NAME install_prefix
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_prefix.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(install_prefix PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds examples/toy_plugin out of tree against the build tree's package config, loads it with
 # --plugin, runs its scene and checks the physics: speeds decay as exp(-gamma t) within 1% (the
-# kick-drift-kick step of a velocity-dependent force has an O(gamma dt) = 1% rate error here).
+# kick-drift-kick step of a velocity-dependent force has an O(gamma dt) = 1% rate error here). Then
+# the field contract: tests/plugins/undeclared_field fetches rho without declaring it; its run
+# completes unchecked and stops, naming the equation and the field, with MENISCUS_CHECK_FIELDS=1.
 set -euo pipefail
 src=$1 build=$2 bin=$3
 work=$(mktemp -d)
@@ -22,3 +24,23 @@ set +e
 rc=$?
 set -e
 [ "$rc" -eq 2 ] && [ ! -e "$work/bad" ]
+# The field contract.
+cmake -S "$src/tests/plugins/undeclared_field" -B "$work/undeclared" -DMeniscus_DIR="$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$work/undeclared" >/dev/null
+cat >"$work/undeclared.json" <<'JSON'
+{"name": "undeclared", "dim": 2, "domain": {"min": [0, 0], "max": [1, 1], "periodic": [true, true]}, "dx": 0.1,
+ "h_over_dx": 1.3, "kernel": "quintic_spline", "fluids": [{"name": "fluid", "rho0": 1.0}],
+ "regions": [{"shape": "all", "fluid": "fluid"}],
+ "scheme": {"name": "undeclared", "integrator": "kick_drift_kick",
+            "stages": [{"name": "eos", "equations": [{"type": "undeclared_read"}]}]},
+ "time": {"tf": 0.05, "dt": 0.01}}
+JSON
+args=(run "$work/undeclared.json" --plugin "$work/undeclared/libundeclared_field.so" --no-progress)
+"$bin" "${args[@]}" --out "$work/plain" >"$work/plain.log" 2>&1 || { cat "$work/plain.log"; exit 1; }
+set +e
+MENISCUS_CHECK_FIELDS=1 "$bin" "${args[@]}" --out "$work/checked" >"$work/checked.log" 2>&1
+rc=$?
+set -e
+cat "$work/checked.log"
+[ "$rc" -ne 0 ]
+grep -q "equation eos/undeclared_read uses field 'rho', which its fields() does not declare" "$work/checked.log"

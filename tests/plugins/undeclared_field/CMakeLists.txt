@@ -1,4 +1,4 @@
-# A plugin that breaks the field contract on purpose (tests/field_check.sh): built out of tree
+# A plugin that breaks the field contract on purpose (tests/external_plugin.sh): built out of tree
 # against the build tree's package config, like examples/toy_plugin.
 cmake_minimum_required(VERSION 3.20)
 project(undeclared_field LANGUAGES CXX)

@@ -1,6 +1,6 @@
-// Linear damping, acc_a += -gamma v_a, that also fetches rho without declaring it in fields(): the
-// loader's dataflow check cannot see the read; the field check (Debug builds, MENISCUS_CHECK_FIELDS=1)
-// must. tests/field_check.sh runs it.
+// An equation that breaks the field contract on purpose: it declares only that it writes p, and
+// fetches rho as well. The loader's dataflow check cannot see that read; the field check (Debug
+// builds, or MENISCUS_CHECK_FIELDS=1) must. tests/external_plugin.sh runs it.
 #include <meniscus/registry.hpp>
 
 namespace {
@@ -8,30 +8,18 @@ namespace {
 template <int D>
 class UndeclaredRead : public meniscus::Equation<D> {
  public:
-  explicit UndeclaredRead(const meniscus::Params& p) : gamma_(p.num("gamma")) {}
-
+  explicit UndeclaredRead(const meniscus::Params&) {}
   static meniscus::PluginInfo info() {
-    return {meniscus::PluginKind::Equation, "undeclared_read", "Linear damping that reads rho without declaring it (a test).",
-            "tests/field_check.sh", {meniscus::P("gamma", meniscus::ParamType::Number, "damping rate").unit("1/s").min(0).def(1.0)}};
+    return {meniscus::PluginKind::Equation, "undeclared_read", "p = rho, reading rho without declaring it (a test)",
+            "tests/external_plugin.sh", {}};
   }
-
-  meniscus::FieldUse fields() const override {
-    meniscus::FieldUse u;
-    u.reads = {meniscus::V("v")};
-    u.accumulates = {meniscus::V("acc")};
-    return u;
-  }
+  meniscus::FieldUse fields() const override { return {{}, {meniscus::S("p")}, {}, {}, {}}; }
   bool needs_kernel_values() const override { return false; }
-
   void run(const meniscus::StageContext<D>& ctx) override {
-    const meniscus::Vec<D>* v = ctx.vector("v");
-    const double* rho = ctx.scalar("rho");  // not declared
-    meniscus::Vec<D>* acc = ctx.vector("acc");
-    meniscus::for_each_particle(ctx.n(), [&](meniscus::Index i) { acc[i] -= gamma_ * (rho[i] / rho[i]) * v[i]; });
+    double* p = ctx.scalar("p");
+    const double* rho = ctx.scalar("rho");
+    meniscus::for_each_particle(ctx.n(), [&](meniscus::Index i) { p[i] = rho[i]; });
   }
-
- private:
-  double gamma_;
 };
 MENISCUS_REGISTER_EQUATION(UndeclaredRead);
 
